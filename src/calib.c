@@ -17,9 +17,9 @@ void skc_calib_init(struct skc_calib *c, enum skc_hier_mode mode)
     memset(c, 0, sizeof *c);
     c->mode = mode;
     c->root_wanted = -1;
-    c->first_time_s = c->last_time_s = NAN;
+    c->first_time_s = c->last_time_s = (double)NAN;
 #if SKC_TREE_EVIDENCE
-    c->block_t0 = NAN; /* evidence[] zeroed: empty */
+    c->block_t0 = (double)NAN; /* evidence[] zeroed: empty */
 #endif
     for (int i = 0; i < SKC_MAX_SENSORS; i++)
         c->sensor[i].given_parent = -1;
@@ -139,8 +139,8 @@ void skc_calib_restart(struct skc_calib *c, struct skc_slip_event *ev)
             memset(&c->joint[i], 0, sizeof c->joint[i]);
             c->joint[i].type = SKC_JOINT_UNDETERMINED;
             c->joint[i].why = "restarted after a slip";
-            c->joint[i].sigma_m = INFINITY;
-            c->joint[i].rms_m = NAN;
+            c->joint[i].sigma_m = (double)INFINITY;
+            c->joint[i].rms_m = (double)NAN;
         }
     }
     ev->n_joints = k;
@@ -368,7 +368,7 @@ double skc_calib_joint_distance(const struct skc_calib *c, int body, int ja, int
     double a[3], b[3];
     if (skc_calib_joint_point(c, body, ja, a) != SKC_OK ||
         skc_calib_joint_point(c, body, jb, b) != SKC_OK)
-        return NAN;
+        return (double)NAN;
     double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
     return sqrt(dx * dx + dy * dy + dz * dz);
 }
@@ -388,10 +388,10 @@ double skc_calib_last_residual(const struct skc_calib *c, int child, double e[3]
 {
     static const uint64_t one = 1;
     if (!c->solved || child < 0 || child >= c->n)
-        return NAN;
+        return (double)NAN;
     int p = c->tree.parent[child];
     if (p < 0 || c->joint[child].type == SKC_JOINT_UNDETERMINED ||
         !(c->last_present & one << child) || !(c->last_present & one << p))
-        return NAN;
+        return (double)NAN;
     return skc_joint_residual(&c->joint[child], &c->last[child], &c->last[p], e);
 }

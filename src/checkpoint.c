@@ -226,6 +226,16 @@ static void get_event(struct in *i, struct skc_slip_event *e)
     }
 }
 
+/* The sensors lo < hi of pair slot idx (skc_calib_pair_index's inverse). */
+static void pair_sensors(int idx, int *lo, int *hi)
+{
+    int j = 1;
+    while (j * (j + 1) / 2 <= idx)
+        j++;
+    *hi = j;
+    *lo = idx - j * (j - 1) / 2;
+}
+
 static skc_status refuse(char *err, size_t cap, const char *why)
 {
     snprintf(err, cap, "checkpoint refused: %s", why);
@@ -280,8 +290,18 @@ skc_status skc_checkpoint_decode(const uint8_t *buf, size_t len, struct skc_cali
         sn->samples = get_u(&i, 8);
         sn->rejected = get_u(&i, 8);
         sn->corrected = get_u(&i, 8);
-        if (sn->given_parent < -1 || sn->given_parent >= n || sn->given_parent == s)
+        if (sn->given_parent < -1 || sn->given_parent >= n || sn->given_parent == s ||
+            (mode == SKC_HIER_INFER && sn->given_parent != -1))
             return refuse(err, errcap, "bad given parent");
+        if (sn->rejected > sn->samples || sn->corrected > sn->samples - sn->rejected)
+            return refuse(err, errcap, "a sensor's counts do not add up");
+    }
+    for (int s = 0; s < n; s++) { /* the given parents form a forest */
+        int up = s, steps = 0;
+        while (up >= 0 && steps++ <= n)
+            up = out->sensor[up].given_parent;
+        if (up >= 0)
+            return refuse(err, errcap, "the given hierarchy has a cycle");
     }
     out->root_wanted = root;
     out->frames = get_u(&i, 8);
@@ -294,6 +314,17 @@ skc_status skc_checkpoint_decode(const uint8_t *buf, size_t len, struct skc_cali
         for (int r = 0; r < SKC_POSE_REASONS; r++)
             (which ? out->corrected : out->rejected)[r] = get_u(&i, 8);
     }
+    uint64_t by_reason[2] = {0, 0}, by_sensor[2] = {0, 0};
+    for (int r = 0; r < SKC_POSE_REASONS; r++) {
+        by_reason[0] += out->rejected[r];
+        by_reason[1] += out->corrected[r];
+    }
+    for (int s = 0; s < n; s++) {
+        by_sensor[0] += out->sensor[s].rejected;
+        by_sensor[1] += out->sensor[s].corrected;
+    }
+    if (by_reason[0] != by_sensor[0] || by_reason[1] != by_sensor[1])
+        return refuse(err, errcap, "the rejection counts by reason and by sensor differ");
     int pairs = get_i(&i), slots = n * (n - 1) / 2, last = -1;
     if (pairs < 0 || pairs > slots)
         return refuse(err, errcap, "bad pair count");
@@ -307,9 +338,16 @@ skc_status skc_checkpoint_decode(const uint8_t *buf, size_t len, struct skc_cali
         get_fs(&i, p->b, 6);
         p->dd = get_f(&i);
         p->n = get_u(&i, 8);
-        for (int a = 0; a < 21; a++)
-            if (!isfinite(p->A[a]))
-                return refuse(err, errcap, "a non-finite accumulator");
+        if (!skc_pair_plausible(p))
+            return refuse(err, errcap, "an accumulator no rotations and positions could give");
+        int lo, hi;
+        pair_sensors(idx, &lo, &hi);
+        if (p->n > out->frames ||
+            p->n > out->sensor[lo].samples - out->sensor[lo].rejected ||
+            p->n > out->sensor[hi].samples - out->sensor[hi].rejected ||
+            (mode == SKC_HIER_GIVEN && out->sensor[lo].given_parent != hi &&
+             out->sensor[hi].given_parent != lo))
+            return refuse(err, errcap, "a pair holds frames its sensors did not give");
     }
     out->slip.events = get_u(&i, 8);
     out->slip.suspected = get_u(&i, 8);

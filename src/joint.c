@@ -159,8 +159,8 @@ skc_status skc_joint_solve(const struct skc_pair *p, struct skc_joint *out)
 {
     memset(out, 0, sizeof *out);
     out->n = p->n;
-    out->sigma_m = INFINITY;
-    out->rms_m = NAN;
+    out->sigma_m = (double)INFINITY;
+    out->rms_m = (double)NAN;
     if (p->n < SKC_MIN_FRAMES) {
         out->why = "too few frames";
         return SKC_OK;

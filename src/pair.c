@@ -11,7 +11,10 @@
 */
 #include "skelcal/pair.h"
 
+#include <math.h>
 #include <string.h>
+
+#include "skelcal/config.h"
 
 /* packed position of (i, j), i <= j: rows of length 6, 5, 4, ... */
 #define PK(i, j) ((i) * 6 - (i) * ((i) - 1) / 2 + ((j) - (i)))
@@ -95,4 +98,26 @@ void skc_pair_swap(const struct skc_pair *p, struct skc_pair *out)
     s.dd = p->dd;
     s.n = p->n;
     *out = s;
+}
+
+int skc_pair_plausible(const struct skc_pair *p)
+{
+    double n = (double)p->n, slack = 1e-6 * (n + 1.0);
+    double r2 = 2.0 * SKC_MAX_RANGE_M;
+    for (int i = 0; i < 6; i++)
+        for (int j = i; j < 6; j++) {
+            double x = p->A[PK(i, j)];
+            if (!isfinite(x))
+                return 0;
+            if ((i < 3) == (j < 3)) { /* a diagonal block: n I exactly */
+                if (x != (i == j ? n : 0.0))
+                    return 0;
+            } else if (fabs(x) > n + slack) {
+                return 0;
+            }
+        }
+    for (int i = 0; i < 6; i++)
+        if (!isfinite(p->b[i]) || fabs(p->b[i]) > r2 * n + slack)
+            return 0;
+    return isfinite(p->dd) && p->dd >= -slack && p->dd <= r2 * r2 * n + slack;
 }

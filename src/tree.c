@@ -119,7 +119,7 @@ static void mst(int n, const double *w, const double *floor2, double share, int 
     int in[SKC_MAX_SENSORS] = {0}, link[SKC_MAX_SENSORS];
     double best[SKC_MAX_SENSORS];
     for (int i = 0; i < n; i++) {
-        best[i] = INFINITY;
+        best[i] = (double)INFINITY;
         link[i] = -1;
         t->parent[i] = -1;
     }

@@ -39,7 +39,10 @@ static size_t make_image(int given)
         for (int i = 0; i < s.m; i++)
             assert_int_equal(skc_calib_set_parent(&a, i, s.parent[i]), SKC_OK);
     feed(&a, &s, 0, 300);
+    /* three more samples of b0, rejected as jumps */
     a.rejected[SKC_POSE_JUMP] = 3;
+    a.sensor[0].samples += 3;
+    a.sensor[0].rejected += 3;
     size_t len = 0;
     assert_true(skc_checkpoint_max_size() <= sizeof img);
     assert_int_equal(skc_checkpoint_encode(&a, img, sizeof img, &len), SKC_OK);
@@ -121,6 +124,68 @@ static void test_every_corruption_refused(void **state)
     assert_int_equal(skc_checkpoint_encode(&a, img, 100, &l2), SKC_ERR_FULL);
 }
 
+/* An image whose checksum is right but whose content is not what a
+** calibrator can hold: a crafted file, or a bug. Each refused with its reason. */
+static void expect_content_refused(const struct skc_calib *c, const char *why)
+{
+    size_t len = 0;
+    char err[200] = "";
+    assert_int_equal(skc_checkpoint_encode(c, img, sizeof img, &len), SKC_OK);
+    assert_int_equal(skc_checkpoint_decode(img, len, &scratch, err, sizeof err), SKC_ERR_PROTO);
+    if (!strstr(err, why))
+        fail_msg("expected \"%s\", got \"%s\"", why, err);
+}
+
+static void test_inconsistent_content_refused(void **state)
+{
+    (void)state;
+    static struct skc_calib good;
+    make_image(1);
+    good = a;
+    int k = skc_calib_pair_index(1, 0); /* synth puts sensor 1 under 0 */
+    a.sensor[0].given_parent = 1; /* with 1 under 0 (synth's tree): a cycle */
+    a.sensor[1].given_parent = 0;
+    expect_content_refused(&a, "cycle");
+    a = good;
+    a.rejected[SKC_POSE_NONFINITE] += 1;
+    expect_content_refused(&a, "by reason and by sensor differ");
+    a = good;
+    a.sensor[2].rejected = a.sensor[2].samples + 1;
+    expect_content_refused(&a, "counts do not add up");
+    a = good;
+    a.frames = a.pair[k].n - 1; /* a pair with more frames than the session */
+    expect_content_refused(&a, "frames its sensors did not give");
+    a = good;
+    int e = -1; /* a given session with frames in a pair off its tree */
+    for (int i = 0; i < a.n && e < 0; i++)
+        for (int j = 0; j < i && e < 0; j++)
+            if (a.sensor[i].given_parent != j && a.sensor[j].given_parent != i)
+                e = skc_calib_pair_index(i, j);
+    assert_true(e >= 0);
+    a.pair[e] = a.pair[k];
+    expect_content_refused(&a, "frames its sensors did not give");
+    a = good;
+    a.pair[k].A[3] *= 1e160; /* finite, but no rotation gives it */
+    expect_content_refused(&a, "no rotations and positions could give");
+    a = good;
+    a.pair[k].A[0] += 1.0; /* R^T R is I: its diagonal block is n I */
+    expect_content_refused(&a, "no rotations and positions could give");
+    a = good;
+    a.pair[k].b[2] = NAN;
+    expect_content_refused(&a, "no rotations and positions could give");
+    a = good;
+    a.pair[k].dd = INFINITY;
+    expect_content_refused(&a, "no rotations and positions could give");
+    a = good;
+    a.mode = SKC_HIER_INFER; /* an inferring session with given parents */
+    expect_content_refused(&a, "bad given parent");
+    /* and the untouched one still loads */
+    size_t len = 0;
+    char err[200];
+    assert_int_equal(skc_checkpoint_encode(&good, img, sizeof img, &len), SKC_OK);
+    assert_int_equal(skc_checkpoint_decode(img, len, &scratch, err, sizeof err), SKC_OK);
+}
+
 static void test_foreign_session_refused(void **state)
 {
     (void)state;
@@ -156,6 +221,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_round_trip_resumes_exactly),
         cmocka_unit_test(test_every_corruption_refused),
+        cmocka_unit_test(test_inconsistent_content_refused),
         cmocka_unit_test(test_foreign_session_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -6,7 +6,7 @@ set -e
 BUILD_DEBS="make gcc libc6-dev pkg-config libcmocka-dev liblapacke-dev liblapack-dev libblas-dev libserialport-dev"
 PLOT_DEBS="gnuplot-nox"
 TESTTOOL_DEBS="netcat-openbsd"
-FUZZ_DEBS="clang"
+FUZZ_DEBS="clang libclang-rt-14-dev"  # libFuzzer and the sanitizer runtimes: only recommended by clang
 case "${1:-all}" in
     build) want="$BUILD_DEBS" ;;
     demo) want="$BUILD_DEBS $PLOT_DEBS" ;;

@@ -45,6 +45,15 @@ void skc_pair_swap(const struct skc_pair *p, struct skc_pair *out);
 /* Full symmetric 6x6 A, row-major. */
 void skc_pair_unpack(const struct skc_pair *p, double A[36]);
 
+/* 1 when p could have been accumulated by skc_pair_add from rotations and
+** positions validation passes (|t| <= SKC_MAX_RANGE_M) and by merging and
+** subtracting such: everything finite, diagonal blocks exactly n I, the
+** off-diagonal block within n, |b| within 2 n SKC_MAX_RANGE_M, 0 <= dd
+** within (2 SKC_MAX_RANGE_M)^2 n (a little slack for the rounding of
+** subtractions). For data from outside, a checkpoint: the solver is never
+** handed numbers it could overflow on. */
+int skc_pair_plausible(const struct skc_pair *p);
+
 /* Index of A's element (i, j), 0 <= i, j < 6, in the packed array. */
 int skc_pair_packed_index(int i, int j);
 

@@ -33,13 +33,13 @@ FUZZ_KEEP_BYTES   ?= 1000000
 FUZZ_FLAGS        ?=
 
 FUZZ_ALL   = fob fastrak liberty fob_dev fastrak_dev liberty_dev csv hierarchy meta stream \
-             bvh asf
+             checkpoint bvh asf
 FUZZ      ?= $(FUZZ_ALL)
 
 FUZZ_SAN     = -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 FUZZ_CFLAGS  = -g -O1 $(FUZZ_SAN) -std=c11 -D_POSIX_C_SOURCE=200809L \
                -Iinclude -Idrivers -Isrc -Itools -MMD -MP
-FUZZ_HFLAGS  = -Wall -Wextra -Itests/fuzz
+FUZZ_HFLAGS  = -Wall -Wextra $(if $(filter 1,$(WERROR)),-Werror) -Itests/fuzz
 
 # The library (src/ and drivers/ without programs and libserialport) and the
 # tools the harnesses read with: the simulator's file readers and cli.c.
@@ -53,18 +53,19 @@ FUZZ_BINS    = $(FUZZ:%=$(FUZZ_BUILD)/fuzz_%)
 fuzz-build: $(FUZZ_BINS)
 
 # Coverage for the fuzzer's guidance. The numeric core (accumulators,
-# eigen-solver, joint solve, tree, reports) gets no comparison tracing: it has
-# no magic values to crack and tracing its float loops makes the whole-path
-# harness several times slower.
+# eigen-solver, joint solve, tree, reports, rotations and pose checks) and the
+# harnesses' own checks get no comparison tracing: they have no magic values
+# to crack (float comparisons are not traced anyway) and tracing their loop
+# counters made the harnesses two to three times slower.
 FUZZ_COV       = -fsanitize=fuzzer-no-link
-FUZZ_NOCMP     = src/pair.c src/jacobi.c src/joint.c src/tree.c src/report.c
+FUZZ_NOCMP     = src/pair.c src/jacobi.c src/joint.c src/tree.c src/report.c src/pose.c
 $(FUZZ_NOCMP:%.c=$(FUZZ_BUILD)/obj/%.o): FUZZ_COV = -fsanitize=fuzzer-no-link \
                                                  -fno-sanitize-coverage=trace-cmp
 
 $(FUZZ_BUILD)/obj/%.o: %.c
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  CC  $< (fuzz)")
-	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) $(FUZZ_COV) -c $< -o $@
+	$(Q)$(FUZZ_CC) $(WARN) $(FUZZ_CFLAGS) $(FUZZ_COV) -c $< -o $@
 
 $(FUZZ_LIB): $(FUZZ_LIB_OBJ)
 	@rm -f $@
@@ -73,7 +74,8 @@ $(FUZZ_LIB): $(FUZZ_LIB_OBJ)
 $(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_LIB)
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  LD  $@")
-	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) $(FUZZ_HFLAGS) -fsanitize=fuzzer $< $(FUZZ_LIB) -lm -o $@
+	$(Q)$(FUZZ_CC) $(FUZZ_CFLAGS) $(FUZZ_HFLAGS) -fsanitize=fuzzer -fno-sanitize-coverage=trace-cmp \
+	  $< $(FUZZ_LIB) -lm -o $@
 
 # Running is tests/fuzz/run.sh's job (limits, dictionaries, logs, merging).
 FUZZ_RUN = FUZZ_BUILD=$(FUZZ_BUILD) FUZZ_SECONDS=$(FUZZ_SECONDS) FUZZ_RUNS=$(FUZZ_RUNS) \

@@ -184,9 +184,9 @@ static inline void fz_feed_tracker(struct skc_parser *p, struct fz *z, size_t re
     struct skc_driver_stats st;
     skc_parser_stats(p, &st);
     FZ_CHECK(st.bytes == 0 && st.records == 0);
+    struct skc_sample s;
+    memset(&s, 0x5A, sizeof s); /* garbage a sample delivered must overwrite */
     while (z->n) {
-        struct skc_sample s;
-        memset(&s, 0x5A, sizeof s);
         enum skc_feed r = skc_parser_feed(p, fz_u8(z), &s);
         fed++;
         FZ_CHECK(r == SKC_FEED_NONE || r == SKC_FEED_SAMPLE);
@@ -202,6 +202,7 @@ static inline void fz_feed_tracker(struct skc_parser *p, struct fz *z, size_t re
             fz_check_tracker_sample(&s, &st);
             if (check)
                 check(p, &s);
+            memset(&s, 0x5A, sizeof s);
         }
     }
     FZ_CHECK(fz_str_ok(skc_parser_error(p), 160));

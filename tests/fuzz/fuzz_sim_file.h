@@ -54,8 +54,8 @@ static inline void fz_check_skel(const struct skc_sim_skel *sk)
         FZ_CHECK(j == 0 || (sk->parent[j] >= 0 && sk->parent[j] < j));
         size_t len = strnlen(sk->name[j], SKC_SIM_NAME_MAX);
         FZ_CHECK(len > 0 && len < SKC_SIM_NAME_MAX);
-        FZ_CHECK(sk->nrot[j] >= 0 && sk->nrot[j] <= 6 && sk->varying[j] >= 0);
-        FZ_CHECK(sk->varying[j] <= 6);
+        /* a BVH joint may list CHANNELS twice: nrot counts them all */
+        FZ_CHECK(sk->nrot[j] >= 0 && sk->varying[j] >= 0 && sk->varying[j] <= sk->nrot[j]);
     }
     size_t nj = (size_t)sk->n;
     for (size_t f = 0; f < sk->frames; f++) {

@@ -22,6 +22,8 @@
 #include "fastrak.h"
 #include "fob.h"
 #include "liberty.h"
+#include "skelcal/calib.h"
+#include "skelcal/checkpoint.h"
 #include "skelcal/csv.h"
 #include "skelcal/driver.h"
 #include "skelcal/pose.h"
@@ -576,6 +578,63 @@ static void sims(void)
     text_seed("asf", "tiny_leg", NULL, 0, out, k);
 }
 
+/* ---- checkpoints: the walk accumulated, inferred and given ----------------------- */
+
+static void checkpoint_seed(const char *name, int given, int regress)
+{
+    static struct skc_calib c;
+    static uint8_t img[1 << 15];
+    static struct buf b;
+    skc_calib_init(&c, given ? SKC_HIER_GIVEN : SKC_HIER_INFER);
+    for (int i = 0; i < WALK_SENSORS; i++) {
+        char nm[8];
+        int idx;
+        snprintf(nm, sizeof nm, "s%d", i);
+        if (skc_calib_sensor(&c, nm, &idx) != SKC_OK)
+            exit(1);
+        if (given && i > 0 && skc_calib_set_parent(&c, i, i - 1) != SKC_OK)
+            exit(1);
+    }
+    for (int k = 0; k < walk_frames; k++) {
+        struct skc_frame f;
+        f.time_s = k / 100.0;
+        f.present = (1u << WALK_SENSORS) - 1;
+        for (unsigned i = 0; i < WALK_SENSORS; i++)
+            f.sample[i] = walk_sample(k, i, k & 1);
+        if (skc_calib_add_frame(&c, &f) != SKC_OK)
+            exit(1);
+    }
+    /* src/checkpoint.c: a finite 4.6e165 in a pair's off-diagonal block
+    ** passed the reader and overflowed the joint solve, which then failed */
+    if (regress)
+        c.pair[skc_calib_pair_index(0, 3)].A[5] = 4.6e165;
+    size_t len = 0;
+    if (skc_checkpoint_encode(&c, img, sizeof img, &len) != SKC_OK || len < 32)
+        exit(1);
+    /* whole, as read from a file */
+    b.n = 0;
+    put8(&b, given ? 2 : 0);
+    put8(&b, 200);
+    put(&b, img, len);
+    if (!regress)
+        save("checkpoint", name, &b);
+    /* the payload, for the harness to seal */
+    char sealed[64];
+    snprintf(sealed, sizeof sealed, "%s_sealed", name);
+    b.n = 0;
+    put8(&b, 1);
+    put8(&b, 64);
+    put(&b, img + 32, len - 32);
+    save("checkpoint", sealed, &b);
+}
+
+static void checkpoints(void)
+{
+    checkpoint_seed("walk_inferred", 0, 0);
+    checkpoint_seed("walk_given", 1, 0);
+    checkpoint_seed("regress_huge_accumulator", 0, 1);
+}
+
 /* ---- regressions: inputs that once crashed a reader (README.md) ------------------- */
 
 static void regressions(void)
@@ -640,6 +699,7 @@ int main(int argc, char **argv)
     texts();
     streams();
     sims();
+    checkpoints();
     regressions();
     return 0;
 }

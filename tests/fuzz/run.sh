@@ -37,6 +37,7 @@ shift
 max_len() {
     case $1 in
     stream) echo 6144 ;;
+    checkpoint) echo 16384 ;;
     bvh | csv) echo 8192 ;;
     asf) echo 12288 ;;
     *) echo 4096 ;;
@@ -145,7 +146,7 @@ if [ "$mode" = cov ] && [ $status -eq 0 ]; then
     # shellcheck disable=SC2086
     llvm-cov report $objs -instr-profile="$B/cov/all.profdata" \
         drivers/fob.c drivers/fastrak.c drivers/liberty.c drivers/csv.c drivers/driver.c \
-        src/hierarchy.c src/capture.c src/stream.c src/frame.c src/pose.c src/calib.c \
+        src/hierarchy.c src/capture.c src/checkpoint.c src/stream.c src/frame.c src/pose.c src/calib.c \
         src/pair.c src/jacobi.c src/joint.c src/tree.c src/report.c tools/sim_bvh.c \
         tools/sim_asf.c tools/sim_skel.c | tee "$B/cov/report.txt"
 fi
