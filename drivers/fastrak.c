@@ -60,23 +60,14 @@
 #include <string.h>
 
 #include "skelcal/pose.h"
+#include "wire.h"
 
-#if defined(__GNUC__) || defined(__clang__)
-#define PRINTF_LIKE(f, a) __attribute__((format(printf, f, a)))
-#else
-#define PRINTF_LIKE(f, a)
-#endif
-
-#define INCH_M 0.0254
-#define CM_M 0.01
 #define HEADER 3
 #define MAX_RECORD (HEADER + 254)
 /* The 'S' record is 55 bytes (S9 p.69), an IS-900's 54 (S1): ask for what both
 ** send; the rest is flushed before the next step. */
 #define STATUS_ASK 54
 #define LINE_MAX 128
-
-_Static_assert(sizeof(float) == 4, "float32 on the wire");
 
 /* ---- protocol tables -------------------------------------------------------- */
 
@@ -166,24 +157,6 @@ static size_t host_list(const struct skc_driver_opts *o, uint8_t *ids)
 
 /* ---- little-endian float32 and ASCII numbers ------------------------------------ */
 
-static double get_f32le(const uint8_t *p)
-{
-    uint32_t u = (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 |
-                 (uint32_t)p[3] << 24;
-    float f;
-    memcpy(&f, &u, sizeof f);
-    return (double)f;
-}
-
-static void put_f32le(uint8_t *p, double v)
-{
-    float f = (float)v;
-    uint32_t u;
-    memcpy(&u, &f, sizeof u);
-    for (int i = 0; i < 4; i++)
-        p[i] = (uint8_t)(u >> (8 * i));
-}
-
 int skc_fastrak_parse_number(const char *f, size_t w, double *v)
 {
     size_t i = 0;
@@ -265,15 +238,8 @@ struct host {
 };
 _Static_assert(sizeof(struct host) <= SKC_DRIVER_STATE_MAX, "fastrak host state too big");
 
-PRINTF_LIKE(2, 3) static void set_error(struct host *h, const char *fmt, ...)
-{
-    if (h->err[0])
-        return;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(h->err, sizeof h->err, fmt, ap);
-    va_end(ap);
-}
+/* The first error wins (wire.h). */
+#define set_error(h, ...) skc_wire_error((h)->err, sizeof (h)->err, __VA_ARGS__)
 
 static unsigned highest_station(unsigned mask)
 {
@@ -303,23 +269,6 @@ static void host_init(void *st, const struct skc_driver_opts *opts)
     h->binary = !h->opts.ascii;
     h->metric = h->opts.metric != 0;
     h->rec_len = (uint16_t)list_len(h->list, h->n_list, h->binary);
-}
-
-static void cmd_begin(struct skc_cmd *c, unsigned wait_ms, size_t reply_len)
-{
-    memset(c, 0, sizeof *c);
-    c->wait_ms = wait_ms;
-    c->reply_len = reply_len;
-    c->flush_input = 1;
-}
-
-PRINTF_LIKE(2, 3) static void cmd_text(struct skc_cmd *c, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    int n = vsnprintf((char *)c->out, sizeof c->out, fmt, ap);
-    va_end(ap);
-    c->out_len = n < 0 ? 0 : (size_t)n < sizeof c->out ? (size_t)n : sizeof c->out - 1;
 }
 
 static enum skc_step send(struct host *h, enum host_step step)
@@ -366,24 +315,24 @@ static enum skc_step station_cmd(struct host *h, struct skc_cmd *c)
         int used = (h->stations >> (s - 1)) & 1;
         unsigned sub = h->sub++;
         if (!used && sub == 0) {
-            cmd_begin(c, 100, 0);
-            cmd_text(c, "l%u,0\r", s);
+            skc_cmd_begin(c, 100, 0);
+            skc_cmd_text(c, "l%u,0\r", s);
             return send(h, H_STATION);
         }
         if (used && sub == 0) {
-            cmd_begin(c, 100, 0);
-            cmd_text(c, "l%u,1\r", s);
+            skc_cmd_begin(c, 100, 0);
+            skc_cmd_text(c, "l%u,1\r", s);
             return send(h, H_STATION);
         }
         if (used && sub == 1) {
             const int8_t *v = hemispheres[h->opts.hemisphere];
-            cmd_begin(c, 100, 0);
-            cmd_text(c, "H%u,%d,%d,%d\r", s, v[0], v[1], v[2]);
+            skc_cmd_begin(c, 100, 0);
+            skc_cmd_text(c, "H%u,%d,%d,%d\r", s, v[0], v[1], v[2]);
             return send(h, H_STATION);
         }
         if (used && sub == 2) {
-            cmd_begin(c, 100, 0);
-            cmd_text(c, "O%u", s);
+            skc_cmd_begin(c, 100, 0);
+            skc_cmd_text(c, "O%u", s);
             for (unsigned i = 0; i < h->n_list; i++) {
                 size_t k = c->out_len;
                 int m = snprintf((char *)c->out + k, sizeof c->out - k, ",%u", h->list[i]);
@@ -399,8 +348,8 @@ static enum skc_step station_cmd(struct host *h, struct skc_cmd *c)
         h->cursor++;
         h->sub = 0;
     }
-    cmd_begin(c, 100, 0);
-    cmd_text(c, "%c", h->metric ? 'u' : 'U');
+    skc_cmd_begin(c, 100, 0);
+    skc_cmd_text(c, "%c", h->metric ? 'u' : 'U');
     return send(h, H_UNITS);
 }
 
@@ -413,12 +362,12 @@ static enum skc_step host_start(void *st, const uint8_t *r, size_t n, struct skc
         n = 0;
     switch ((enum host_step)h->step) {
     case H_BEGIN:
-        cmd_begin(c, 200, 0);
-        cmd_text(c, "c"); /* continuous output off */
+        skc_cmd_begin(c, 200, 0);
+        skc_cmd_text(c, "c"); /* continuous output off */
         return send(h, H_STOP);
     case H_STOP:
-        cmd_begin(c, 1000, STATUS_ASK);
-        cmd_text(c, "S");
+        skc_cmd_begin(c, 1000, STATUS_ASK);
+        skc_cmd_text(c, "S");
         return send(h, H_STATUS);
     case H_STATUS: {
         if (!status_ok(r, n)) {
@@ -438,12 +387,12 @@ static enum skc_step host_start(void *st, const uint8_t *r, size_t n, struct skc
     case H_STATION:
         return station_cmd(h, c);
     case H_UNITS:
-        cmd_begin(c, 100, 0);
-        cmd_text(c, "%c", h->binary ? 'f' : 'F');
+        skc_cmd_begin(c, 100, 0);
+        skc_cmd_text(c, "%c", h->binary ? 'f' : 'F');
         return send(h, H_FORMAT);
     case H_FORMAT:
-        cmd_begin(c, 1000, STATUS_ASK);
-        cmd_text(c, "S");
+        skc_cmd_begin(c, 1000, STATUS_ASK);
+        skc_cmd_text(c, "S");
         return send(h, H_VERIFY);
     case H_VERIFY: {
         int f = status_ok(r, n) ? status_flags(r) : -1;
@@ -454,8 +403,8 @@ static enum skc_step host_start(void *st, const uint8_t *r, size_t n, struct skc
                       h->binary ? "binary" : "ASCII", h->metric ? "centimetres" : "inches");
             return SKC_STEP_FAIL;
         }
-        cmd_begin(c, 0, 0);
-        cmd_text(c, "C");
+        skc_cmd_begin(c, 0, 0);
+        skc_cmd_text(c, "C");
         return send(h, H_STREAM);
     }
     case H_STREAM:
@@ -472,8 +421,9 @@ static enum skc_step host_start(void *st, const uint8_t *r, size_t n, struct skc
 /* ---- parser ---- */
 
 /* Could b[0..n) be the start of a record? */
-static int header_ok(const struct host *h, const uint8_t *b, size_t n)
+static int header_ok(const void *ctx, const uint8_t *b, size_t n)
 {
+    const struct host *h = ctx;
     if (n >= 1 && b[0] != '0')
         return 0;
     if (n >= 2 && (b[1] < '1' || b[1] > '4' || !((h->stations >> (b[1] - '1')) & 1)))
@@ -505,7 +455,7 @@ static int decode(struct host *h, struct skc_sample *out)
         }
         for (unsigned k = 0; k < it->nvals; k++) {
             if (h->binary) {
-                v[k] = get_f32le(p);
+                v[k] = skc_wire_f32(p);
                 p += 4;
             } else {
                 if (!skc_fastrak_parse_number((const char *)p, it->ascii_w, &v[k]))
@@ -562,32 +512,17 @@ static int decode(struct host *h, struct skc_sample *out)
 }
 
 /* Drop a bad record's first byte and look for the next header in the rest. */
-static void resync(struct host *h)
-{
-    size_t p = 1;
-    while (p < h->len && !header_ok(h, h->buf + p, h->len - p))
-        p++;
-    h->stats.skipped += p;
-    memmove(h->buf, h->buf + p, h->len - p);
-    h->len = (uint16_t)(h->len - p);
-}
-
 static enum skc_feed host_feed(void *st, uint8_t b, struct skc_sample *out)
 {
     struct host *h = st;
     h->stats.bytes++;
     if (h->rec_len == 0)
         return SKC_FEED_NONE;
-    h->buf[h->len++] = b;
-    if (h->len <= HEADER && !header_ok(h, h->buf, h->len)) {
-        resync(h); /* this byte may itself start a record */
-        return SKC_FEED_NONE;
-    }
-    if (h->len < h->rec_len)
+    if (!skc_wire_push(h->buf, &h->len, b, HEADER, h->rec_len, header_ok, h, &h->stats.skipped))
         return SKC_FEED_NONE;
     if (!decode(h, out)) {
         h->stats.bad_records++;
-        resync(h);
+        skc_wire_resync(h->buf, &h->len, header_ok, h, &h->stats.skipped);
         return SKC_FEED_NONE;
     }
     if (h->buf[2] != ' ')
@@ -945,7 +880,7 @@ static size_t dev_encode(void *st, const struct skc_sample *s, uint8_t *out, siz
         }
         for (unsigned k = 0; k < it->nvals; k++) {
             if (d->binary) {
-                put_f32le(p, v[k]);
+                skc_wire_put_f32(p, v[k]);
                 p += 4;
             } else {
                 if (!put_ascii((char *)p, it, v[k]))

@@ -69,19 +69,11 @@
 #include "fob.h"
 
 #include <math.h>
-#include <stdarg.h>
-#include <stdio.h>
 #include <string.h>
 
 #include "skelcal/pose.h"
+#include "wire.h"
 
-#if defined(__GNUC__) || defined(__clang__)
-#define PRINTF_LIKE(f, a) __attribute__((format(printf, f, a)))
-#else
-#define PRINTF_LIKE(f, a)
-#endif
-
-#define INCH_M 0.0254
 #define MAX_RECORD 32        /* longest record: 12 words + button + address */
 #define STATUS_NORMAL 14     /* flock status bytes, normal addressing */
 #define STATUS_EXPANDED 30   /* expanded addressing */
@@ -255,18 +247,6 @@ int16_t skc_fob_unpack_word(uint8_t lsb, uint8_t msb)
     return (int16_t)(v >= 32768 ? v - 65536 : v);
 }
 
-/* EXAMINE replies: plain little-endian words, no phasing (S7 p.51). */
-static unsigned get_u16le(const uint8_t *p)
-{
-    return (unsigned)p[0] | ((unsigned)p[1] << 8);
-}
-
-static void put_u16le(uint8_t *p, unsigned v)
-{
-    p[0] = (uint8_t)(v & 0xFFu);
-    p[1] = (uint8_t)((v >> 8) & 0xFFu);
-}
-
 /* value / full_scale as a 16-bit word, rounded and saturated (what the bird
 ** would send before the packing drops 2 bits; matches protocols.md 1.11). */
 static int16_t to_word(double value, double full_scale)
@@ -358,15 +338,8 @@ struct host {
 };
 _Static_assert(sizeof(struct host) <= SKC_DRIVER_STATE_MAX, "fob host state too big");
 
-PRINTF_LIKE(2, 3) static void set_error(struct host *h, const char *fmt, ...)
-{
-    if (h->err[0])
-        return; /* the first error wins */
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(h->err, sizeof h->err, fmt, ap);
-    va_end(ap);
-}
+/* The first error wins (wire.h). */
+#define set_error(h, ...) skc_wire_error((h)->err, sizeof (h)->err, __VA_ARGS__)
 
 /* Sensors 0..n-1 at addresses 1..n (what a capture replay without start-up
 ** assumes). */
@@ -414,29 +387,15 @@ static void host_init(void *st, const struct skc_driver_opts *opts)
 
 /* ---- start-up dialogue ---- */
 
-static void cmd_begin(struct skc_cmd *c, unsigned wait_ms, size_t reply_len)
-{
-    memset(c, 0, sizeof *c);
-    c->wait_ms = wait_ms;
-    c->reply_len = reply_len;
-    c->flush_input = 1;
-}
-
-static void cmd_put(struct skc_cmd *c, uint8_t b)
-{
-    if (c->out_len < sizeof c->out)
-        c->out[c->out_len++] = b;
-}
-
 /* RS232 TO FBB: the next command goes to the bird at addr. */
 static void cmd_prefix(const struct host *h, struct skc_cmd *c, unsigned addr)
 {
     if (h->standalone)
         return;
     if (addr <= 15)
-        cmd_put(c, (uint8_t)(CMD_RS232_TO_FBB + addr));
+        skc_cmd_put(c, (uint8_t)(CMD_RS232_TO_FBB + addr));
     else
-        cmd_put(c, (uint8_t)(CMD_RS232_TO_FBB_E + (addr - 16)));
+        skc_cmd_put(c, (uint8_t)(CMD_RS232_TO_FBB_E + (addr - 16)));
 }
 
 static enum skc_step send(struct host *h, enum host_step step)
@@ -445,14 +404,16 @@ static enum skc_step send(struct host *h, enum host_step step)
     return SKC_STEP_SEND;
 }
 
+/* EXAMINE VALUE param of the bird at addr (0: the one we talk to); the reply
+** is len bytes of plain little-endian words, no phasing (S7 p.51). */
 static enum skc_step examine(struct host *h, struct skc_cmd *c, enum host_step step,
                              unsigned addr, unsigned param, size_t len)
 {
-    cmd_begin(c, 500, len);
+    skc_cmd_begin(c, 500, len);
     if (addr)
         cmd_prefix(h, c, addr);
-    cmd_put(c, 'O');
-    cmd_put(c, (uint8_t)param);
+    skc_cmd_put(c, 'O');
+    skc_cmd_put(c, (uint8_t)param);
     return send(h, step);
 }
 
@@ -525,13 +486,13 @@ static enum skc_step to_format(struct host *h, struct skc_cmd *c)
 {
     unsigned a = h->addr_of[h->cursor];
     const uint8_t *hemi = hemispheres[h->opts.hemisphere];
-    cmd_begin(c, 100, 0);
+    skc_cmd_begin(c, 100, 0);
     cmd_prefix(h, c, a);
-    cmd_put(c, formats[h->format].cmd);
+    skc_cmd_put(c, formats[h->format].cmd);
     cmd_prefix(h, c, a);
-    cmd_put(c, 'L');
-    cmd_put(c, hemi[0]);
-    cmd_put(c, hemi[1]);
+    skc_cmd_put(c, 'L');
+    skc_cmd_put(c, hemi[0]);
+    skc_cmd_put(c, hemi[1]);
     return send(h, H_FORMAT);
 }
 
@@ -558,8 +519,8 @@ static enum skc_step host_start(void *st, const uint8_t *r, size_t n, struct skc
     case H_BEGIN:
         /* POINT: stops a stream left running; its records are flushed. The
         ** wait is the >= 300 ms pause auto-config wants before it (S1). */
-        cmd_begin(c, 400, 0);
-        cmd_put(c, 'B');
+        skc_cmd_begin(c, 400, 0);
+        skc_cmd_put(c, 'B');
         return send(h, H_POINT);
     case H_POINT:
         return examine(h, c, H_STATUS, 0, P_STATUS, 2);
@@ -569,7 +530,7 @@ static enum skc_step host_start(void *st, const uint8_t *r, size_t n, struct skc
                          "check the cable, baud rate, the FLY switch and that RTS is low", n);
             return SKC_STEP_FAIL;
         }
-        h->expanded = (get_u16le(r) & BS_EXPANDED) != 0;
+        h->expanded = (skc_wire_u16(r) & BS_EXPANDED) != 0;
         return examine(h, c, H_FLOCK1, 0, P_FLOCK_STATUS,
                        h->expanded ? STATUS_EXPANDED : STATUS_NORMAL);
     case H_FLOCK1: {
@@ -589,10 +550,10 @@ static enum skc_step host_start(void *st, const uint8_t *r, size_t n, struct skc
         if (h->standalone)
             return to_scale(h, c);
         /* FBB AUTO-CONFIG with the number of units; >= 300 ms after (S1, S2). */
-        cmd_begin(c, 1000, 0);
-        cmd_put(c, 'P');
-        cmd_put(c, P_AUTOCONFIG);
-        cmd_put(c, h->n_addr);
+        skc_cmd_begin(c, 1000, 0);
+        skc_cmd_put(c, 'P');
+        skc_cmd_put(c, P_AUTOCONFIG);
+        skc_cmd_put(c, h->n_addr);
         return send(h, H_AUTOCONF);
     }
     case H_AUTOCONF:
@@ -604,7 +565,7 @@ static enum skc_step host_start(void *st, const uint8_t *r, size_t n, struct skc
         return to_scale(h, c);
     case H_SCALE: {
         unsigned a = h->addr_of[h->cursor];
-        unsigned v = n >= 2 ? get_u16le(r) : 0xFFFFu;
+        unsigned v = n >= 2 ? skc_wire_u16(r) : 0xFFFFu;
         if (v > 1) {
             if (n < 2)
                 set_error(h, "fob: no answer to EXAMINE VALUE position scaling from the "
@@ -625,12 +586,12 @@ static enum skc_step host_start(void *st, const uint8_t *r, size_t n, struct skc
             return to_format(h, c);
         return examine(h, c, H_CRYSTAL, 0, P_CRYSTAL, 2);
     case H_CRYSTAL:
-        h->crystal = n >= 2 ? get_u16le(r) & 0xFFu : 0;
+        h->crystal = n >= 2 ? skc_wire_u16(r) & 0xFFu : 0;
         return examine(h, c, H_COUNT, 0, P_RATE_COUNT, 2);
     case H_COUNT:
         /* rate (Hz) = 1000 / (4 (count (8 / crystal) / 1000) + 0.3) (S1). */
         if (n >= 2 && h->crystal > 0) {
-            double count = (double)get_u16le(r);
+            double count = (double)skc_wire_u16(r);
             h->stats.rate_hz = 1000.0 / (4.0 * (count * (8.0 / h->crystal) / 1000.0) + 0.3);
         }
         return examine(h, c, H_ERROR, 0, P_ERROR, 1);
@@ -640,18 +601,18 @@ static enum skc_step host_start(void *st, const uint8_t *r, size_t n, struct skc
             return SKC_STEP_FAIL;
         }
         if (h->standalone) {
-            cmd_begin(c, 0, 0);
-            cmd_put(c, '@');
+            skc_cmd_begin(c, 0, 0);
+            skc_cmd_put(c, '@');
             return send(h, H_STREAM);
         }
-        cmd_begin(c, 100, 0);
-        cmd_put(c, 'P');
-        cmd_put(c, P_GROUP);
-        cmd_put(c, 1);
+        skc_cmd_begin(c, 100, 0);
+        skc_cmd_put(c, 'P');
+        skc_cmd_put(c, P_GROUP);
+        skc_cmd_put(c, 1);
         return send(h, H_GROUP);
     case H_GROUP:
-        cmd_begin(c, 0, 0);
-        cmd_put(c, '@');
+        skc_cmd_begin(c, 0, 0);
+        skc_cmd_put(c, '@');
         return send(h, H_STREAM);
     case H_STREAM:
         h->step = H_DONE;
@@ -915,21 +876,21 @@ static size_t examine_reply(struct dev *d, unsigned addr, unsigned param, uint8_
     const struct unit *u = &d->unit[addr];
     switch (param) {
     case P_STATUS:
-        put_u16le(r, status_word(d, addr));
+        skc_wire_put_u16(r, status_word(d, addr));
         break;
     case P_REVISION:
         r[0] = 3;  /* integer part first (S7 p.52): 3.67 */
         r[1] = 67;
         break;
     case P_CRYSTAL:
-        put_u16le(r, 25);
+        skc_wire_put_u16(r, 25);
         break;
     case P_SCALE:
-        put_u16le(r, u->scale == 1 ? 1u : 0u);
+        skc_wire_put_u16(r, u->scale == 1 ? 1u : 0u);
         break;
     case P_RATE_COUNT:
         /* about 100 Hz at 25 MHz by S1's formula */
-        put_u16le(r, 7578);
+        skc_wire_put_u16(r, 7578);
         break;
     case P_ERROR:
         r[0] = d->error;
@@ -969,7 +930,7 @@ static void change_value(struct dev *d, unsigned addr, const uint8_t *v)
     switch (param) {
     case P_SCALE:
         if (u->scale != 2)
-            u->scale = get_u16le(v) ? 1 : 0;
+            u->scale = skc_wire_u16(v) ? 1 : 0;
         break;
     case P_GROUP:
         d->group = v[0] != 0 && !d->standalone;

@@ -53,28 +53,18 @@
 #include "liberty.h"
 
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "skelcal/pose.h"
+#include "wire.h"
 
-#if defined(__GNUC__) || defined(__clang__)
-#define PRINTF_LIKE(f, a) __attribute__((format(printf, f, a)))
-#else
-#define PRINTF_LIKE(f, a)
-#endif
-
-#define INCH_M 0.0254
-#define CM_M 0.01
 #define HEADER 8
 #define MAX_PAYLOAD 256
 #define LINE_MAX 96
 #define CMD_STATIONS 21 /* ^U */
 #define STATIONS_REPLY (HEADER + 4)
 #define LIBERTY_HZ 240.0
-
-_Static_assert(sizeof(float) == 4, "float32 on the wire");
 
 /* ---- protocol tables -------------------------------------------------------- */
 
@@ -144,46 +134,6 @@ static int is_tag(uint8_t a, uint8_t b)
     return 0;
 }
 
-/* ---- little-endian helpers ----------------------------------------------------- */
-
-static uint32_t get_u32le(const uint8_t *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
-
-static unsigned get_u16le(const uint8_t *p)
-{
-    return (unsigned)p[0] | (unsigned)p[1] << 8;
-}
-
-static double get_f32le(const uint8_t *p)
-{
-    uint32_t u = get_u32le(p);
-    float f;
-    memcpy(&f, &u, sizeof f);
-    return (double)f;
-}
-
-static void put_u32le(uint8_t *p, uint32_t v)
-{
-    for (int i = 0; i < 4; i++)
-        p[i] = (uint8_t)(v >> (8 * i));
-}
-
-static void put_u16le(uint8_t *p, unsigned v)
-{
-    p[0] = (uint8_t)(v & 0xFFu);
-    p[1] = (uint8_t)((v >> 8) & 0xFFu);
-}
-
-static void put_f32le(uint8_t *p, double v)
-{
-    float f = (float)v;
-    uint32_t u;
-    memcpy(&u, &f, sizeof u);
-    put_u32le(p, u);
-}
-
 /* ---- host side ------------------------------------------------------------------- */
 
 enum host_step {
@@ -207,15 +157,8 @@ struct host {
 };
 _Static_assert(sizeof(struct host) <= SKC_DRIVER_STATE_MAX, "liberty host state too big");
 
-PRINTF_LIKE(2, 3) static void set_error(struct host *h, const char *fmt, ...)
-{
-    if (h->err[0])
-        return;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(h->err, sizeof h->err, fmt, ap);
-    va_end(ap);
-}
+/* The first error wins (wire.h). */
+#define set_error(h, ...) skc_wire_error((h)->err, sizeof (h)->err, __VA_ARGS__)
 
 static void host_init(void *st, const struct skc_driver_opts *opts)
 {
@@ -236,20 +179,6 @@ static void host_init(void *st, const struct skc_driver_opts *opts)
     h->metric = h->opts.metric != 0;
 }
 
-PRINTF_LIKE(4, 5) static void cmd_text(struct skc_cmd *c, unsigned wait_ms, size_t reply_len,
-                                       const char *fmt, ...)
-{
-    memset(c, 0, sizeof *c);
-    c->wait_ms = wait_ms;
-    c->reply_len = reply_len;
-    c->flush_input = 1;
-    va_list ap;
-    va_start(ap, fmt);
-    int n = vsnprintf((char *)c->out, sizeof c->out, fmt, ap);
-    va_end(ap);
-    c->out_len = n < 0 ? 0 : (size_t)n < sizeof c->out ? (size_t)n : sizeof c->out - 1;
-}
-
 static enum skc_step send(struct host *h, enum host_step step)
 {
     h->step = (uint8_t)step;
@@ -265,7 +194,7 @@ static int read_stations(struct host *h, const uint8_t *r, size_t n)
                   n, STATIONS_REPLY);
         return 0;
     }
-    unsigned on = get_u16le(r + HEADER) & get_u16le(r + HEADER + 2);
+    unsigned on = skc_wire_u16(r + HEADER) & skc_wire_u16(r + HEADER + 2);
     if (!h->opts.n_sensors) {
         unsigned top = 0;
         for (unsigned s = 1; s <= SKC_LIBERTY_STATIONS; s++)
@@ -273,7 +202,7 @@ static int read_stations(struct host *h, const uint8_t *r, size_t n)
                 top = s;
         if (!top) {
             set_error(h, "liberty: no station has a sensor (detected 0x%04X, active 0x%04X)",
-                      get_u16le(r + HEADER), get_u16le(r + HEADER + 2));
+                      skc_wire_u16(r + HEADER), skc_wire_u16(r + HEADER + 2));
             return 0;
         }
         h->n_stations = (uint8_t)top;
@@ -282,8 +211,8 @@ static int read_stations(struct host *h, const uint8_t *r, size_t n)
     for (unsigned s = 1; s <= h->n_stations; s++)
         if (!(on & (1u << (s - 1)))) {
             set_error(h, "liberty: station %u has no active sensor (detected 0x%04X, active "
-                         "0x%04X): check that it is plugged in", s, get_u16le(r + HEADER),
-                      get_u16le(r + HEADER + 2));
+                         "0x%04X): check that it is plugged in", s, skc_wire_u16(r + HEADER),
+                      skc_wire_u16(r + HEADER + 2));
             return 0;
         }
     return 1;
@@ -298,17 +227,21 @@ static enum skc_step host_start(void *st, const uint8_t *r, size_t n, struct skc
         n = 0;
     switch ((enum host_step)h->step) {
     case H_BEGIN:
-        cmd_text(c, 300, 0, "\rP"); /* a single record ends continuous output */
+        skc_cmd_begin(c, 300, 0);
+        skc_cmd_text(c, "\rP"); /* a single record ends continuous output */
         return send(h, H_STOP);
     case H_STOP:
-        cmd_text(c, 100, 0, "F1\r");
+        skc_cmd_begin(c, 100, 0);
+        skc_cmd_text(c, "F1\r");
         return send(h, H_BINARY);
     case H_BINARY:
-        cmd_text(c, 100, 0, "U%d\r", h->metric);
+        skc_cmd_begin(c, 100, 0);
+        skc_cmd_text(c, "U%d\r", h->metric);
         return send(h, H_UNITS);
     case H_UNITS: {
         const int8_t *v = hemispheres[h->opts.hemisphere];
-        cmd_text(c, 100, 0, "H*,%d,%d,%d\r", v[0], v[1], v[2]);
+        skc_cmd_begin(c, 100, 0);
+        skc_cmd_text(c, "H*,%d,%d,%d\r", v[0], v[1], v[2]);
         return send(h, H_HEMI);
     }
     case H_HEMI: {
@@ -317,19 +250,23 @@ static enum skc_step host_start(void *st, const uint8_t *r, size_t n, struct skc
         for (unsigned i = 0; i < h->n_list && k + 5 < sizeof txt; i++)
             k += (size_t)snprintf(txt + k, sizeof txt - k, ",%u", h->list[i]);
         txt[k] = '\0';
-        cmd_text(c, 100, 0, "O*%s\r", txt);
+        skc_cmd_begin(c, 100, 0);
+        skc_cmd_text(c, "O*%s\r", txt);
         return send(h, H_LIST);
     }
     case H_LIST:
-        cmd_text(c, 100, 0, "Q0\r");
+        skc_cmd_begin(c, 100, 0);
+        skc_cmd_text(c, "Q0\r");
         return send(h, H_CLEAR);
     case H_CLEAR:
-        cmd_text(c, 500, STATIONS_REPLY, "\x15" "0\r");
+        skc_cmd_begin(c, 500, STATIONS_REPLY);
+        skc_cmd_text(c, "\x15" "0\r");
         return send(h, H_STATIONS);
     case H_STATIONS:
         if (!read_stations(h, r, n))
             return SKC_STEP_FAIL;
-        cmd_text(c, 0, 0, "C\r");
+        skc_cmd_begin(c, 0, 0);
+        skc_cmd_text(c, "C\r");
         return send(h, H_STREAM);
     case H_STREAM:
         h->step = H_DONE;
@@ -344,8 +281,9 @@ static enum skc_step host_start(void *st, const uint8_t *r, size_t n, struct skc
 
 /* ---- parser ---- */
 
-static int header_ok(const struct host *h, const uint8_t *b, size_t n)
+static int header_ok(const void *ctx, const uint8_t *b, size_t n)
 {
+    const struct host *h = ctx;
     if (n >= 1 && b[0] != 'L' && b[0] != 'P')
         return 0;
     if (n >= 2 && !is_tag(b[0], b[1]))
@@ -376,21 +314,21 @@ static int decode(struct host *h, struct skc_sample *out)
             break;
         case K_POS:
             for (int k = 0; k < 3; k++)
-                pos[k] = get_f32le(p + 4 * k) * unit;
+                pos[k] = skc_wire_f32(p + 4 * k) * unit;
             have_pos = 1;
             break;
         case K_EULER:
             for (int k = 0; k < 3; k++)
-                deg[k] = get_f32le(p + 4 * k);
+                deg[k] = skc_wire_f32(p + 4 * k);
             have_e = 1;
             break;
         case K_QUAT:
             for (int k = 0; k < 4; k++)
-                q[k] = get_f32le(p + 4 * k);
+                q[k] = skc_wire_f32(p + 4 * k);
             have_q = 1;
             break;
         case K_TIME:
-            time_s = get_u32le(p) / 1000.0;
+            time_s = skc_wire_u32(p) / 1000.0;
             break;
         case K_FRAME:
         case K_STYLUS:
@@ -421,35 +359,21 @@ static int decode(struct host *h, struct skc_sample *out)
     return 1;
 }
 
-static void resync(struct host *h)
-{
-    size_t p = 1;
-    while (p < h->len && !header_ok(h, h->buf + p, h->len - p))
-        p++;
-    h->stats.skipped += p;
-    memmove(h->buf, h->buf + p, h->len - p);
-    h->len = (uint16_t)(h->len - p);
-}
-
 static enum skc_feed host_feed(void *st, uint8_t b, struct skc_sample *out)
 {
     struct host *h = st;
     h->stats.bytes++;
     if (h->payload == 0)
         return SKC_FEED_NONE;
-    h->buf[h->len++] = b;
-    if (h->len <= 4 && !header_ok(h, h->buf, h->len)) {
-        resync(h);
-        return SKC_FEED_NONE;
-    }
-    if (h->len < HEADER + h->payload)
+    if (!skc_wire_push(h->buf, &h->len, b, 4, HEADER + (size_t)h->payload, header_ok, h,
+                       &h->stats.skipped))
         return SKC_FEED_NONE;
     if (!decode(h, out)) {
         h->stats.bad_records++;
-        resync(h);
+        skc_wire_resync(h->buf, &h->len, header_ok, h, &h->stats.skipped);
         return SKC_FEED_NONE;
     }
-    if (get_u16le(h->buf + 6) != h->payload)
+    if (skc_wire_u16(h->buf + 6) != h->payload)
         h->size_mismatch++;
     if (h->buf[4] != 0 && h->buf[4] != ' ')
         h->stats.flagged++;
@@ -585,7 +509,7 @@ static void frame_header(const struct dev *d, uint8_t *out, unsigned station, ui
     out[3] = cmd;
     out[4] = 0;
     out[5] = 0;
-    put_u16le(out + 6, (unsigned)payload);
+    skc_wire_put_u16(out + 6, (unsigned)payload);
 }
 
 /* Station list "*" or 1..16 from p; the rest after the comma. */
@@ -700,8 +624,8 @@ static enum skc_dev_event line_command(struct dev *d, uint8_t *out, size_t cap,
                 if (d->st[s].present)
                     map |= 1u << s;
             frame_header(d, out, 0, CMD_STATIONS, 4);
-            put_u16le(out + HEADER, map);
-            put_u16le(out + HEADER + 2, map);
+            skc_wire_put_u16(out + HEADER, map);
+            skc_wire_put_u16(out + HEADER + 2, map);
             *out_len = STATIONS_REPLY;
         }
         return SKC_DEV_NONE;
@@ -782,25 +706,25 @@ static size_t dev_encode(void *st, const struct skc_sample *s, uint8_t *out, siz
             break;
         case K_POS:
             for (int k = 0; k < 3; k++)
-                put_f32le(p + 4 * k, s->t_m[k] / unit);
+                skc_wire_put_f32(p + 4 * k, s->t_m[k] / unit);
             break;
         case K_EULER:
             for (int k = 0; k < 3; k++)
-                put_f32le(p + 4 * k, deg[k]);
+                skc_wire_put_f32(p + 4 * k, deg[k]);
             break;
         case K_QUAT:
             for (int k = 0; k < 4; k++)
-                put_f32le(p + 4 * k, q[k]);
+                skc_wire_put_f32(p + 4 * k, q[k]);
             break;
         case K_TIME:
-            put_u32le(p, (uint32_t)llround(ms));
+            skc_wire_put_u32(p, (uint32_t)llround(ms));
             break;
         case K_FRAME:
-            put_u32le(p, t->frames);
+            skc_wire_put_u32(p, t->frames);
             break;
         case K_STYLUS:
         case K_DISTORTION:
-            put_u32le(p, 0);
+            skc_wire_put_u32(p, 0);
             break;
         }
         p += it->size;
