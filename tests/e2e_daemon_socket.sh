@@ -47,3 +47,24 @@ if command -v gnuplot >/dev/null 2>&1; then
 else
     echo "skip: no gnuplot (gnuplot-nox)"
 fi
+
+# names from a pose file are data, never gnuplot or shell: a joint named with
+# backquotes, quotes and a dollar, an output directory with a quote in it
+if command -v gnuplot >/dev/null 2>&1; then
+    odd="$tmp/it's plots"
+    {
+        echo 'time_s,joint,parent,residual_m'
+        for k in 1 2 3 4 5; do
+            echo "0.0$k,\`touch $tmp/PWNED\`,pelvis,0.00$k"
+            echo "0.0$k,l'knee\"\$(touch $tmp/PWNED2)\",pelvis,0.00$k"
+            echo "0.0$k,l_knee,pelvis,0.00$k"
+        done
+    } >"$tmp/odd.csv"
+    "$BIN/skelcal-plot" --title "a \`touch $tmp/PWNED3\` title" "$tmp/odd.csv" "$odd" \
+        >/dev/null 2>"$tmp/plot.err" || { cat "$tmp/plot.err"; fail "skelcal-plot on odd names"; }
+    [ ! -e "$tmp/PWNED" ] && [ ! -e "$tmp/PWNED2" ] && [ ! -e "$tmp/PWNED3" ] ||
+        fail "a name ran a command"
+    n=$(ls "$odd" | grep -c '\.png$')
+    [ "$n" = 4 ] || fail "odd names: $n PNGs, expected 3 joints and the overview"
+    ok "plots: names with backquotes and quotes plotted as text, nothing run"
+fi

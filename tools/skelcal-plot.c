@@ -34,6 +34,7 @@ static const char usage[] =
     "Exit status: 0 written, 1 failure, 2 usage.\n";
 
 #define MAX_JOINTS 64
+#define GQ_MAX 8800 /* a quoted path or title */
 
 struct joint {
     char name[132];     /* child-parent */
@@ -46,6 +47,24 @@ struct joint {
 
 static struct joint joints[MAX_JOINTS];
 static int n_joints;
+
+/* s as a gnuplot single-quoted string into buf: the one quoting gnuplot
+** does no substitution in (double quotes still run `backquoted` commands, and
+** joint names come from a pose file); ' doubled, control characters as '?'. */
+static const char *gq(char *buf, size_t cap, const char *s)
+{
+    size_t k = 0;
+    buf[k++] = '\'';
+    for (; *s && k + 3 < cap; s++) {
+        unsigned char ch = (unsigned char)*s;
+        if (ch == '\'')
+            buf[k++] = '\'';
+        buf[k++] = ch < 32 || ch == 127 ? '?' : (char)ch;
+    }
+    buf[k++] = '\'';
+    buf[k] = '\0';
+    return buf;
+}
 
 static int cmp(const void *a, const void *b)
 {
@@ -69,6 +88,13 @@ static struct joint *joint_of(const char *child, const char *parent, const char 
         if (!((*c >= 'a' && *c <= 'z') || (*c >= 'A' && *c <= 'Z') || (*c >= '0' && *c <= '9') ||
               *c == '_' || *c == '-'))
             *c = '_';
+    for (int i = 0; i < n_joints; i++) /* two names made the same stem */
+        if (!strcmp(joints[i].file, j->file)) {
+            char stem[sizeof j->file];
+            snprintf(stem, sizeof stem, "%.50s-%d", j->file, n_joints + 1);
+            memcpy(j->file, stem, sizeof stem);
+            break;
+        }
     char path[4200];
     snprintf(path, sizeof path, "%s/%s.dat", dir, j->file);
     j->data = fopen(path, "w");
@@ -104,6 +130,8 @@ int main(int argc, char **argv)
         return skc_cli_usage("skelcal-plot", usage, "%s needs a value", skc_cli_missing_value());
     if (!in || !dir)
         return skc_cli_usage("skelcal-plot", usage, "RESIDUALS.csv and OUTDIR are needed");
+    if (strlen(dir) > 4000)
+        return skc_cli_usage("skelcal-plot", usage, "OUTDIR: a shorter path, please");
     double bins = 40;
     if (bins_s && (!skc_cli_number(bins_s, &bins) || bins < 2 || bins > 1000))
         return skc_cli_usage("skelcal-plot", usage, "--bins %s: 2 to 1000", bins_s);
@@ -164,7 +192,9 @@ int main(int argc, char **argv)
         fprintf(stderr, "skelcal-plot: cannot write %s\n", gp_path);
         return 1;
     }
-    fprintf(gp, "# skelcal residual plots; run: gnuplot %s\n", gp_path);
+    static char q1[GQ_MAX], q2[GQ_MAX], q3[GQ_MAX];
+    char text[4400];
+    fprintf(gp, "# skelcal residual plots; run: gnuplot %s\n", gq(q1, sizeof q1, gp_path));
     fprintf(gp, "set terminal pngcairo noenhanced size 1200,450 font 'sans,10'\nset grid\n");
     double p95[MAX_JOINTS];
     for (int i = 0; i < n_joints; i++) {
@@ -175,44 +205,52 @@ int main(int argc, char **argv)
         double rms = sqrt(j->sum2 / (double)j->n), width = j->max / bins;
         if (!(width > 0))
             width = 1e-3;
+        snprintf(text, sizeof text, "%s/%s.png", dir, j->file);
+        gq(q1, sizeof q1, text);
+        snprintf(text, sizeof text, "%.131s: residual (rms %.2f mm, 95%% %.2f mm, max %.2f mm, %zu "
+                 "frames)", j->name, rms, p95[i], j->max, j->n);
+        gq(q2, sizeof q2, text);
+        snprintf(text, sizeof text, "%s/%s.dat", dir, j->file);
+        gq(q3, sizeof q3, text);
         fprintf(gp,
-                "set output '%s/%s.png'\n"
-                "set multiplot layout 1,2 title \"%s: residual (rms %.2f mm, 95%% %.2f mm, "
-                "max %.2f mm, %zu frames)\"\n"
+                "set output %s\n"
+                "set multiplot layout 1,2 title %s\n"
                 "set xlabel 'time (s)'\nset ylabel 'residual (mm)'\nunset key\n"
-                "plot '%s/%s.dat' using 1:2 with lines lc rgb '#1f5fa8'\n"
+                "plot %s using 1:2 with lines lc rgb '#1f5fa8'\n"
                 "set xlabel 'residual (mm)'\nset ylabel 'frames'\n"
                 "bw = %.9g\nbin(x) = bw * floor(x / bw) + bw / 2\nset boxwidth bw\n"
                 "set style fill solid 0.6\n"
-                "plot '%s/%s.dat' using (bin($2)):(1.0) smooth frequency with boxes "
-                "lc rgb '#1f5fa8'\n"
+                "plot %s using (bin($2)):(1.0) smooth frequency with boxes lc rgb '#1f5fa8'\n"
                 "unset multiplot\n",
-                dir, j->file, j->name, rms, p95[i], j->max, j->n, dir, j->file, width, dir,
-                j->file);
+                q1, q2, q3, width, q3);
     }
     int cols = n_joints < 3 ? n_joints : 3, rows = (n_joints + cols - 1) / cols;
+    snprintf(text, sizeof text, "%s/overview.png", dir);
     fprintf(gp,
             "set terminal pngcairo noenhanced size %d,%d font 'sans,9'\n"
-            "set output '%s/overview.png'\n"
-            "set multiplot layout %d,%d title \"%s\"\nunset key\nset xlabel 'time (s)'\n"
+            "set output %s\n"
+            "set multiplot layout %d,%d title %s\nunset key\nset xlabel 'time (s)'\n"
             "set ylabel 'mm'\n",
-            420 * cols, 260 * rows + 40, dir, rows, cols, title ? title : in);
+            420 * cols, 260 * rows + 40, gq(q1, sizeof q1, text), rows, cols,
+            gq(q2, sizeof q2, title ? title : in));
     for (int i = 0; i < n_joints; i++) {
         struct joint *j = &joints[i];
-        fprintf(gp,
-                "set title \"%s  rms %.2f  95%% %.2f  max %.2f mm\"\n"
-                "plot '%s/%s.dat' using 1:2 with lines lc rgb '#1f5fa8'\n",
-                j->name, sqrt(j->sum2 / (double)j->n), p95[i], j->max, dir, j->file);
+        snprintf(text, sizeof text, "%.131s  rms %.2f  95%% %.2f  max %.2f mm", j->name,
+                 sqrt(j->sum2 / (double)j->n), p95[i], j->max);
+        gq(q1, sizeof q1, text);
+        snprintf(text, sizeof text, "%s/%s.dat", dir, j->file);
+        fprintf(gp, "set title %s\nplot %s using 1:2 with lines lc rgb '#1f5fa8'\n", q1,
+                gq(q2, sizeof q2, text));
     }
     fputs("unset multiplot\n", gp);
     if (fclose(gp) != 0)
         return 1;
-    char cmd[8500];
-    snprintf(cmd, sizeof cmd, "gnuplot '%s'", gp_path);
-    int rc = system(cmd);
+    /* no shell between us and gnuplot: the path goes as it is */
+    char *args[] = {NULL, gp_path, NULL};
+    int rc = skc_cli_run_sibling(NULL, "gnuplot", args);
     if (rc != 0) {
-        fprintf(stderr, "skelcal-plot: gnuplot failed (status %d); is gnuplot-nox installed? "
-                        "the script is %s\n", rc, gp_path);
+        fprintf(stderr, "skelcal-plot: gnuplot failed (%d); is gnuplot-nox installed? the "
+                        "script is %s\n", rc, gp_path);
         return 1;
     }
     printf("%s/overview.png and %d joint plots\n", dir, n_joints);
