@@ -46,7 +46,10 @@ void skc_line_str(struct skc_line *l, const char *key, const char *value)
 {
     if (!value)
         value = "";
-    int quote = value[0] == '\0' || strpbrk(value, " =\"\t") != NULL;
+    int quote = value[0] == '\0'; /* and anything that could end the pair or the line */
+    for (const char *c = value; *c && !quote; c++)
+        quote = *c == ' ' || *c == '=' || *c == '"' || *c == '\\' || (unsigned char)*c < 0x20 ||
+                *c == 0x7f;
     if (!quote) {
         put(l, " %s=%s", key, value);
         return;
@@ -55,7 +58,7 @@ void skc_line_str(struct skc_line *l, const char *key, const char *value)
     for (const char *c = value; *c; c++) {
         if (*c == '"' || *c == '\\')
             put(l, "\\%c", *c);
-        else if ((unsigned char)*c < 0x20)
+        else if ((unsigned char)*c < 0x20 || *c == 0x7f)
             put(l, " ");
         else
             put(l, "%c", *c);

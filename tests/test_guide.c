@@ -73,6 +73,8 @@ static void test_logfmt_lines(void **state)
     skc_line_str(&l, "plain", "abc");
     skc_line_str(&l, "spaced", "a b \"q\"");
     skc_line_str(&l, "empty", "");
+    skc_line_str(&l, "nl", "a\nb"); /* a name cannot start a line of its own */
+    skc_line_str(&l, "bs", "a\\b");
     skc_line_num(&l, "x", 1.23456, 2);
     skc_line_num(&l, "n", NAN, 2);
     skc_line_int(&l, "k", -7);
@@ -80,7 +82,8 @@ static void test_logfmt_lines(void **state)
     skc_line_vec(&l, "c_mm", v, 1e3, 1);
     const char *line = skc_line_end(&l);
     assert_string_equal(line, "ts=2026-12-14T12:00:00.250Z event=summary plain=abc "
-                              "spaced=\"a b \\\"q\\\"\" empty=\"\" x=1.23 n=nan k=-7 "
+                              "spaced=\"a b \\\"q\\\"\" empty=\"\" nl=\"a b\" "
+                              "bs=\"a\\\\b\" x=1.23 n=nan k=-7 "
                               "c_mm=1.0,-2.0,12.5\n");
     /* a line too long is cut at a field and says so */
     skc_line_begin(&l, 0, "long");
