@@ -10,6 +10,7 @@
 #include "testutil.h"
 
 #define DRIVERTEST_SEED 0x2545F4914F6CDD1Du
+#define DRIVERTEST_MAX_STEPS 200
 #include "drivertest.h"
 
 #include <stdio.h>
@@ -18,87 +19,12 @@
 #include "skelcal/driver.h"
 #include "skelcal/pose.h"
 
-
 /* ---- helpers ------------------------------------------------------------- */
-
-
-
-
-
-
 
 static struct skc_sample random_sample(unsigned sensor, double range_m)
 {
-    struct skc_sample s;
-    memset(&s, 0, sizeof s);
-    s.time_s = (double)NAN;
-    s.sensor = sensor;
-    for (int i = 0; i < 3; i++)
-        s.t_m[i] = (2.0 * uniform() - 1.0) * range_m;
-    s.form = SKC_ROT_QUAT;
-    random_quat(s.q);
-    return s;
+    return random_pose(sensor, (double)NAN, range_m);
 }
-
-
-static int same_sample(const struct skc_sample *a, const struct skc_sample *b)
-{
-    if (a->sensor != b->sensor || a->form != b->form)
-        return 0;
-    for (int i = 0; i < 3; i++)
-        if (a->t_m[i] != b->t_m[i])
-            return 0;
-    const double *x = a->form == SKC_ROT_QUAT ? a->q : a->R;
-    const double *y = b->form == SKC_ROT_QUAT ? b->q : b->R;
-    for (int i = 0; i < (a->form == SKC_ROT_QUAT ? 4 : 9); i++)
-        if (x[i] != y[i])
-            return 0;
-    return 1;
-}
-
-static int contains(const uint8_t *hay, size_t n, const char *needle)
-{
-    size_t m = strlen(needle);
-    for (size_t i = 0; i + m <= n; i++)
-        if (memcmp(hay + i, needle, m) == 0)
-            return 1;
-    return 0;
-}
-
-/* Start-up against the emulated device (see test_fob.c). A step whose bytes
-** equal drop (when given) is not delivered: a tracker that ignored it. */
-static enum skc_step dialogue(struct skc_parser *p, struct skc_device *d, uint8_t *sent,
-                              size_t sent_cap, size_t *sent_len, const char *drop)
-{
-    uint8_t reply[1024];
-    size_t rlen = 0, slen = 0;
-    struct skc_cmd cmd;
-    for (int i = 0; i < 200; i++) {
-        enum skc_step st = skc_parser_start(p, reply, rlen, &cmd);
-        if (st != SKC_STEP_SEND) {
-            if (sent_len)
-                *sent_len = slen;
-            return st;
-        }
-        assert_true(cmd.out_len > 0 && cmd.out_len <= sizeof cmd.out);
-        assert_true(cmd.flush_input);
-        int dropped = drop && cmd.out_len == strlen(drop) &&
-                      memcmp(cmd.out, drop, cmd.out_len) == 0;
-        size_t got = 0;
-        for (size_t k = 0; k < cmd.out_len; k++) {
-            size_t n = 0;
-            if (!dropped)
-                (void)skc_device_host_byte(d, cmd.out[k], reply + got, sizeof reply - got, &n);
-            got += n;
-            if (sent && slen < sent_cap)
-                sent[slen++] = cmd.out[k];
-        }
-        rlen = got < cmd.reply_len ? got : cmd.reply_len;
-    }
-    fail_msg("start-up did not end");
-    return SKC_STEP_FAIL;
-}
-
 
 /* ---- the worked examples (protocols.md 2.8) -------------------------------- */
 
@@ -107,21 +33,6 @@ static const uint8_t ex_binary[29] = {0x30, 0x31, 0x20, 0x00, 0x00, 0x20, 0x41, 
                                       0x00, 0xB4, 0x42, 0x00, 0x00, 0x34, 0xC2, 0x00,
                                       0x00, 0xF0, 0x41, 0x0D, 0x0A};
 static const char ex_ascii[] = "01   10.00  -5.00   2.50  90.00 -45.00  30.00\r\n";
-
-
-static void check_example_decoded(const struct skc_sample *s)
-{
-    double R[9];
-    zyx(90, -45, 30, R);
-    assert_int_equal(s->sensor, 0);
-    assert_true(isnan(s->time_s));
-    assert_near(s->t_m[0], 10.0 * IN, 1e-12);
-    assert_near(s->t_m[1], -5.0 * IN, 1e-12);
-    assert_near(s->t_m[2], 2.5 * IN, 1e-12);
-    assert_int_equal(s->form, SKC_ROT_MATRIX);
-    for (int i = 0; i < 9; i++)
-        assert_near(s->R[i], R[i], 1e-12);
-}
 
 static void test_binary_example(void **state)
 {
@@ -136,7 +47,7 @@ static void test_binary_example(void **state)
     assert_int_equal(list[2], 1);
     struct skc_sample s[2];
     assert_int_equal(feed_all(&p, ex_binary, sizeof ex_binary, s, 2), 1);
-    check_example_decoded(&s[0]);
+    check_example(&s[0]);
     struct skc_device d;
     assert_int_equal(skc_device_init(&d, "fastrak", &o), SKC_OK);
     struct skc_sample in = example_sample();
@@ -155,7 +66,7 @@ static void test_ascii_example(void **state)
     struct skc_sample s[2];
     assert_int_equal(strlen(ex_ascii), 47);
     assert_int_equal(feed_all(&p, (const uint8_t *)ex_ascii, 47, s, 2), 1);
-    check_example_decoded(&s[0]);
+    check_example(&s[0]);
     struct skc_device d;
     assert_int_equal(skc_device_init(&d, "fastrak", &o), SKC_OK);
     struct skc_sample in = example_sample();
@@ -166,7 +77,7 @@ static void test_ascii_example(void **state)
     const char *zero = "01 +010.00-005.00 002.50 090.00-045.00 030.00\r\n";
     assert_int_equal(skc_parser_init(&p, "fastrak", &o), SKC_OK);
     assert_int_equal(feed_all(&p, (const uint8_t *)zero, 47, s, 2), 1);
-    check_example_decoded(&s[0]);
+    check_example(&s[0]);
 }
 
 static void test_parse_number(void **state)
@@ -330,165 +241,57 @@ static void test_extended_items(void **state)
 
 enum { NREC = 24 };
 
-struct stream {
-    uint8_t b[NREC * 64];
-    size_t n, rec;
-    struct skc_sample clean[NREC];
-    struct skc_driver_opts o;
-};
-
-static void make_stream(struct stream *s, int ascii)
+/* A fresh stream at each call. */
+static const struct stream *fastrak_stream(int ascii)
 {
-    struct skc_device d;
-    struct skc_parser p;
-    s->o = (struct skc_driver_opts){.ascii = ascii};
-    assert_int_equal(skc_device_init(&d, "fastrak", &s->o), SKC_OK);
-    assert_int_equal(skc_parser_init(&p, "fastrak", &s->o), SKC_OK);
-    s->n = 0;
-    for (int k = 0; k < NREC; k++) {
-        struct skc_sample in = random_sample((unsigned)k % 4, 0.9);
-        size_t m = skc_device_encode(&d, &in, s->b + s->n, sizeof s->b - s->n);
-        assert_true(m > 0);
-        s->rec = m;
-        s->n += m;
-    }
-    assert_int_equal(s->n, NREC * s->rec);
-    assert_int_equal(feed_all(&p, s->b, s->n, s->clean, NREC), NREC);
+    static struct stream s;
+    struct skc_driver_opts o = {.ascii = ascii};
+    make_stream(&s, "fastrak", &o, NREC, 4, 0.9, ascii ? 54 : 33);
+    return &s;
 }
 
-static void expect_all_but(const struct skc_sample *got, size_t n, const struct stream *s,
-                           int skip, size_t extra)
+/* What the FASTRAK promises beyond what every tracker does. */
+static void promises(const struct damage *dm)
 {
-    size_t j = 0, others = 0;
-    for (int k = 0; k < NREC; k++) {
-        if (k == skip)
-            continue;
-        while (j < n && !same_sample(&got[j], &s->clean[k])) {
-            j++;
-            others++;
-        }
-        if (j == n)
-            fail_msg("clean record %d missing (skip %d)", k, skip);
-        j++;
-    }
-    others += n - j;
-    if (others > extra)
-        fail_msg("%zu records that are not in the clean stream", others);
-}
-
-static void resync_garbage(int ascii)
-{
-    struct stream s;
-    make_stream(&s, ascii);
-    for (int trial = 0; trial < 100; trial++) {
-        uint8_t buf[128 + sizeof s.b];
-        size_t g = 1 + (size_t)(uniform() * 127);
-        for (size_t i = 0; i < g; i++) /* with header-like bytes, to tempt it */
-            buf[i] = uniform() < 0.3 ? (uint8_t)"01234 \r\n"[(int)(uniform() * 8)]
-                                     : (uint8_t)(uniform() * 256);
-        memcpy(buf + g, s.b, s.n);
-        struct skc_parser p;
-        assert_int_equal(skc_parser_init(&p, "fastrak", &s.o), SKC_OK);
-        struct skc_sample got[NREC + 4];
-        size_t n = feed_all(&p, buf, g + s.n, got, NREC + 4);
-        expect_all_but(got, n, &s, -1, 0);
-        struct skc_driver_stats st;
-        skc_parser_stats(&p, &st);
-        assert_true(st.skipped > 0);
-    }
-}
-
-static void resync_dropped(int ascii)
-{
-    struct stream s;
-    make_stream(&s, ascii);
-    for (size_t cut = 0; cut < s.n; cut++) {
-        uint8_t buf[sizeof s.b];
-        memcpy(buf, s.b, cut);
-        memcpy(buf + cut, s.b + cut + 1, s.n - cut - 1);
-        struct skc_parser p;
-        assert_int_equal(skc_parser_init(&p, "fastrak", &s.o), SKC_OK);
-        struct skc_sample got[NREC];
-        size_t n = feed_all(&p, buf, s.n - 1, got, NREC);
-        int k = (int)(cut / s.rec);
-        assert_int_equal(n, NREC - 1);
-        expect_all_but(got, n, &s, k, 0);
-        struct skc_driver_stats st;
-        skc_parser_stats(&p, &st);
-        if (k < NREC - 1)
-            assert_true(st.bad_records + st.skipped > 0);
-    }
-}
-
-static void resync_bit_flips(int ascii)
-{
-    struct stream s;
-    make_stream(&s, ascii);
-    for (size_t bit = 0; bit < 8 * s.n; bit++) {
-        uint8_t buf[sizeof s.b];
-        memcpy(buf, s.b, s.n);
-        buf[bit / 8] ^= (uint8_t)(1u << (bit % 8));
-        struct skc_parser p;
-        assert_int_equal(skc_parser_init(&p, "fastrak", &s.o), SKC_OK);
-        struct skc_sample got[NREC + 2];
-        size_t n = feed_all(&p, buf, s.n, got, NREC + 2);
-        int k = (int)(bit / 8 / s.rec);
-        expect_all_but(got, n, &s, k, 1);
-        struct skc_driver_stats st;
-        skc_parser_stats(&p, &st);
-        if (n < NREC && k < NREC - 1)
-            assert_true(st.bad_records + st.skipped > 0);
-        size_t at = bit / 8 % s.rec;
-        if (at == 0 || at == s.rec - 1) /* the record's '0' or its LF */
-            assert_int_equal(n, NREC - 1);
-    }
-}
-
-static void cut_every_byte(int ascii)
-{
-    struct stream s;
-    make_stream(&s, ascii);
-    for (size_t cut = 0; cut <= s.n; cut++) {
-        struct skc_parser p;
-        assert_int_equal(skc_parser_init(&p, "fastrak", &s.o), SKC_OK);
-        struct skc_sample got[NREC];
-        size_t n = feed_all(&p, s.b, cut, got, NREC);
-        assert_int_equal(n, cut / s.rec);
-        for (size_t k = 0; k < n; k++)
-            assert_true(same_sample(&got[k], &s.clean[k]));
-        n = feed_all(&p, s.b, s.n, got, NREC);
-        assert_int_equal(n, NREC);
-        expect_all_but(got, n, &s, -1, 0);
-        struct skc_driver_stats st;
-        skc_parser_stats(&p, &st);
+    const struct stream *s = dm->s;
+    switch (dm->kind) {
+    case DAMAGE_FLIPPED:
+        if (dm->at == 0 || dm->at == s->rec - 1) /* the record's '0' or its LF */
+            assert_int_equal(dm->n, NREC - 1);
+        break;
+    case DAMAGE_CUT:
         /* the cut record is lost: a bad record, or skipped bytes when the cut
         ** fell inside its 3-byte header. In ASCII, digits such as "2.03 " hold
         ** a header-like "03 ", which the rescan may try (and drop) first. */
-        size_t at = cut % s.rec;
-        if (at >= 3)
-            assert_in_range(st.bad_records, 1, ascii ? 3 : 1);
+        if (dm->at >= 3)
+            assert_in_range(dm->st.bad_records, 1, s->o.ascii ? 3 : 1);
         else
-            assert_int_equal(st.bad_records, 0);
-        assert_true(at == 0 || st.bad_records + st.skipped > 0);
+            assert_int_equal(dm->st.bad_records, 0);
+        break;
+    default:
+        break;
     }
+}
+
+static void resync(int ascii)
+{
+    /* with header-like bytes, to tempt it */
+    resync_garbage(fastrak_stream(ascii), "01234 \r\n", 0, 1, promises);
+    resync_dropped(fastrak_stream(ascii), promises);
+    resync_bit_flips(fastrak_stream(ascii), promises);
+    resync_cut(fastrak_stream(ascii), promises);
 }
 
 static void test_resync_binary(void **state)
 {
     (void)state;
-    resync_garbage(0);
-    resync_dropped(0);
-    resync_bit_flips(0);
-    cut_every_byte(0);
+    resync(0);
 }
 
 static void test_resync_ascii(void **state)
 {
     (void)state;
-    resync_garbage(1);
-    resync_dropped(1);
-    resync_bit_flips(1);
-    cut_every_byte(1);
+    resync(1);
 }
 
 /* ---- the emulated tracker --------------------------------------------------------- */
@@ -531,9 +334,9 @@ static void test_device_commands(void **state)
     assert_int_equal(skc_device_encode(&d, &s, out, sizeof out), 0); /* no receiver */
     /* unknown commands: error record, EC -99 */
     n = host_text(&d, "Z1\r", out, sizeof out, NULL);
-    assert_true(n > 0 && contains(out, n, "*ERROR* EC-99"));
+    assert_true(n > 0 && contains_str(out, n, "*ERROR* EC-99"));
     n = host_text(&d, "O7,2\r", out, sizeof out, NULL);
-    assert_true(contains(out, n, "EC-3"));
+    assert_true(contains_str(out, n, "EC-3"));
     /* ^Y: back to power-up */
     host_text(&d, "\x19", out, sizeof out, NULL);
     n = host_text(&d, "S", out, sizeof out, NULL);
@@ -545,27 +348,10 @@ static void test_device_commands(void **state)
     lng[sizeof lng - 2] = '\r';
     lng[sizeof lng - 1] = 0;
     n = host_text(&d, lng, out, sizeof out, NULL);
-    assert_true(contains(out, n, "EC-5"));
+    assert_true(contains_str(out, n, "EC-5"));
 }
 
 /* ---- start-up dialogue ---------------------------------------------------------------- */
-
-static void check_stream(struct skc_parser *p, struct skc_device *d, unsigned sensors,
-                         double pos_tol, double rot_tol, enum skc_rot_form form)
-{
-    for (int k = 0; k < 40; k++) {
-        struct skc_sample in = random_sample((unsigned)k % sensors, 0.9), out[1];
-        uint8_t buf[128];
-        size_t n = skc_device_encode(d, &in, buf, sizeof buf);
-        assert_true(n > 0);
-        assert_int_equal(feed_all(p, buf, n, out, 1), 1);
-        assert_int_equal(out[0].sensor, in.sensor);
-        assert_int_equal(out[0].form, form);
-        for (int i = 0; i < 3; i++)
-            assert_near(out[0].t_m[i], in.t_m[i], pos_tol);
-        assert_true(rot_err(&out[0], &in) < rot_tol);
-    }
-}
 
 static void test_dialogue_default(void **state)
 {
@@ -576,19 +362,19 @@ static void test_dialogue_default(void **state)
     assert_int_equal(skc_parser_init(&p, "fastrak", NULL), SKC_OK);
     uint8_t sent[1024];
     size_t ns;
-    assert_int_equal(dialogue(&p, &d, sent, sizeof sent, &ns, NULL), SKC_STEP_STREAMING);
+    assert_int_equal(run_dialogue(&p, &d, sent, sizeof sent, &ns, NULL), SKC_STEP_STREAMING);
     assert_null(skc_parser_error(&p));
     assert_int_equal(sent[0], 'c');
     assert_int_equal(sent[ns - 1], 'C');
-    assert_true(contains(sent, ns, "l1,1\rH1,1,0,0\rO1,2,11,1\r"));
-    assert_true(contains(sent, ns, "l4,1\rH4,1,0,0\rO4,2,11,1\r"));
-    assert_true(contains(sent, ns, "UfS"));
+    assert_true(contains_str(sent, ns, "l1,1\rH1,1,0,0\rO1,2,11,1\r"));
+    assert_true(contains_str(sent, ns, "l4,1\rH4,1,0,0\rO4,2,11,1\r"));
+    assert_true(contains_str(sent, ns, "UfS"));
     struct skc_driver_stats st;
     skc_parser_stats(&p, &st);
     assert_int_equal(st.sensors, 4);
     assert_near(st.scale_in, 0.0, 0);
     assert_near(st.rate_hz, 0.0, 0);
-    check_stream(&p, &d, 4, 1e-6, 1e-6, SKC_ROT_QUAT);
+    check_stream(&p, &d, 4, SKC_ROT_QUAT, 0, 0.9, 1e-6, 1e-6);
 }
 
 /* Host asks for ASCII, cm, Euler, hemisphere -Z, 2 stations; the tracker was
@@ -604,11 +390,11 @@ static void test_dialogue_reconfigures(void **state)
     assert_int_equal(skc_parser_init(&p, "fastrak", &ho), SKC_OK);
     uint8_t sent[1024];
     size_t ns;
-    assert_int_equal(dialogue(&p, &d, sent, sizeof sent, &ns, NULL), SKC_STEP_STREAMING);
-    assert_true(contains(sent, ns, "H2,0,0,-1\rO2,2,4,1\r"));
-    assert_true(contains(sent, ns, "l3,0\rl4,0\r"));
-    assert_true(contains(sent, ns, "uFS"));
-    check_stream(&p, &d, 2, 0.00005 + 1e-12, 3 * 0.005 * M_PI / 180, SKC_ROT_MATRIX);
+    assert_int_equal(run_dialogue(&p, &d, sent, sizeof sent, &ns, NULL), SKC_STEP_STREAMING);
+    assert_true(contains_str(sent, ns, "H2,0,0,-1\rO2,2,4,1\r"));
+    assert_true(contains_str(sent, ns, "l3,0\rl4,0\r"));
+    assert_true(contains_str(sent, ns, "uFS"));
+    check_stream(&p, &d, 2, SKC_ROT_MATRIX, 0, 0.9, 0.00005 + 1e-12, 3 * 0.005 * M_PI / 180);
     struct skc_sample s = random_sample(2, 0.5);
     uint8_t buf[128];
     assert_int_equal(skc_device_encode(&d, &s, buf, sizeof buf), 0); /* station 3 off */
@@ -624,12 +410,12 @@ static void test_dialogue_sensor_map(void **state)
     assert_int_equal(skc_parser_init(&p, "fastrak", NULL), SKC_OK);
     uint8_t sent[1024];
     size_t ns;
-    assert_int_equal(dialogue(&p, &d, sent, sizeof sent, &ns, NULL), SKC_STEP_STREAMING);
+    assert_int_equal(run_dialogue(&p, &d, sent, sizeof sent, &ns, NULL), SKC_STEP_STREAMING);
     struct skc_driver_stats st;
     skc_parser_stats(&p, &st);
     assert_int_equal(st.sensors, 3);
-    assert_true(contains(sent, ns, "l4,0\r"));
-    check_stream(&p, &d, 3, 1e-6, 1e-6, SKC_ROT_QUAT);
+    assert_true(contains_str(sent, ns, "l4,0\r"));
+    check_stream(&p, &d, 3, SKC_ROT_QUAT, 0, 0.9, 1e-6, 1e-6);
 }
 
 static void test_dialogue_failures(void **state)
@@ -649,7 +435,7 @@ static void test_dialogue_failures(void **state)
     assert_int_equal(skc_device_init(&d, "fastrak", &(struct skc_driver_opts){.ascii = 1}),
                      SKC_OK);
     assert_int_equal(skc_parser_init(&p, "fastrak", NULL), SKC_OK);
-    assert_int_equal(dialogue(&p, &d, NULL, 0, NULL, "f"), SKC_STEP_FAIL);
+    assert_int_equal(run_dialogue(&p, &d, NULL, 0, NULL, "f"), SKC_STEP_FAIL);
     assert_non_null(strstr(skc_parser_error(&p), "expected binary and inches"));
     /* bad options fail before anything is sent */
     assert_int_equal(skc_parser_init(&p, "fastrak", &(struct skc_driver_opts){.n_sensors = 5}),

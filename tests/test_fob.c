@@ -18,13 +18,7 @@
 #include "skelcal/driver.h"
 #include "skelcal/pose.h"
 
-
 /* ---- helpers ------------------------------------------------------------- */
-
-
-
-
-
 
 /* The protocols.md 1.4 formula (S2 MatrixFromAngles): M row-major, degrees. */
 static void manual_M(double A, double E, double Rl, double M[9])
@@ -58,69 +52,7 @@ static struct skc_sample pose_sample(unsigned sensor, const double t_in[3], cons
 
 static struct skc_sample random_sample(unsigned sensor, double fs_in)
 {
-    double t[3], q[4];
-    for (int i = 0; i < 3; i++)
-        t[i] = (2.0 * uniform() - 1.0) * 0.9 * fs_in;
-    random_quat(q);
-    return pose_sample(sensor, t, q);
-}
-
-
-static int same_sample(const struct skc_sample *a, const struct skc_sample *b)
-{
-    if (a->sensor != b->sensor || a->form != b->form)
-        return 0;
-    for (int i = 0; i < 3; i++)
-        if (a->t_m[i] != b->t_m[i])
-            return 0;
-    const double *x = a->form == SKC_ROT_QUAT ? a->q : a->R;
-    const double *y = b->form == SKC_ROT_QUAT ? b->q : b->R;
-    for (int i = 0; i < (a->form == SKC_ROT_QUAT ? 4 : 9); i++)
-        if (x[i] != y[i])
-            return 0;
-    return 1;
-}
-
-/* Run the host's start-up against the emulated device: each step's bytes go
-** to the device one at a time, its answers come back as the reply (cut to
-** reply_len; none when reply_len is 0, as the daemon flushes them). Records
-** the bytes the host sent in sent[] when given. */
-static enum skc_step dialogue(struct skc_parser *p, struct skc_device *d, uint8_t *sent,
-                              size_t sent_cap, size_t *sent_len, int *steps)
-{
-    uint8_t reply[1024];
-    size_t rlen = 0, slen = 0;
-    struct skc_cmd cmd;
-    for (int i = 0; i < 500; i++) {
-        enum skc_step st = skc_parser_start(p, reply, rlen, &cmd);
-        if (st != SKC_STEP_SEND) {
-            if (sent_len)
-                *sent_len = slen;
-            if (steps)
-                *steps = i;
-            return st;
-        }
-        assert_true(cmd.out_len > 0 && cmd.out_len <= sizeof cmd.out);
-        size_t got = 0;
-        for (size_t k = 0; k < cmd.out_len; k++) {
-            size_t n = 0;
-            (void)skc_device_host_byte(d, cmd.out[k], reply + got, sizeof reply - got, &n);
-            got += n;
-            if (sent && slen < sent_cap)
-                sent[slen++] = cmd.out[k];
-        }
-        rlen = got < cmd.reply_len ? got : cmd.reply_len;
-    }
-    fail_msg("start-up did not end");
-    return SKC_STEP_FAIL;
-}
-
-static int contains(const uint8_t *hay, size_t n, const uint8_t *needle, size_t m)
-{
-    for (size_t i = 0; i + m <= n; i++)
-        if (memcmp(hay + i, needle, m) == 0)
-            return 1;
-    return 0;
+    return random_pose(sensor, (double)NAN, 0.9 * fs_in * IN);
 }
 
 /* ---- packing and the worked examples ------------------------------------------ */
@@ -359,167 +291,62 @@ static void test_roundtrip_all_formats_and_scales(void **state)
 
 enum { NREC = 30, NBIRDS = 3 };
 
-struct stream {
-    uint8_t b[NREC * 15];
-    size_t n;
-    size_t start[NREC + 1]; /* record k is b[start[k] .. start[k+1]) */
-    struct skc_sample clean[NREC];
-};
-
-static void make_stream(struct stream *s, struct skc_driver_opts *o)
+/* A fresh stream at each call. */
+static const struct stream *fob_stream(void)
 {
-    struct skc_device d;
-    struct skc_parser p;
-    *o = (struct skc_driver_opts){.n_sensors = NBIRDS};
-    assert_int_equal(skc_device_init(&d, "fob", o), SKC_OK);
-    assert_int_equal(skc_parser_init(&p, "fob", o), SKC_OK);
-    s->n = 0;
-    for (int k = 0; k < NREC; k++) {
-        struct skc_sample in = random_sample((unsigned)k % NBIRDS, 30);
-        s->start[k] = s->n;
-        s->n += skc_device_encode(&d, &in, s->b + s->n, sizeof s->b - s->n);
-    }
-    s->start[NREC] = s->n;
-    assert_int_equal(s->n, NREC * 15);
-    assert_int_equal(feed_all(&p, s->b, s->n, s->clean, NREC), NREC);
+    static struct stream s;
+    struct skc_driver_opts o = {.n_sensors = NBIRDS};
+    make_stream(&s, "fob", &o, NREC, NBIRDS, 0.9 * 30 * IN, 15);
+    return &s;
 }
 
-/* got[] holds every clean record but skip (or all when skip < 0), in order,
-** plus at most extra others. */
-static void expect_all_but(const struct skc_sample *got, size_t n, const struct stream *s,
-                           int skip, size_t extra)
+/* What the bird promises beyond what every tracker does. */
+static void promises(const struct damage *dm)
 {
-    size_t j = 0, others = 0;
-    for (int k = 0; k < NREC; k++) {
-        if (k == skip)
-            continue;
-        while (j < n && !same_sample(&got[j], &s->clean[k])) {
-            j++;
-            others++;
-        }
-        if (j == n)
-            fail_msg("clean record %d missing", k);
-        j++;
+    const struct skc_driver_stats *st = &dm->st;
+    switch (dm->kind) {
+    case DAMAGE_DROPPED:
+        /* the lost record was counted (phase error), or skipped (its start) */
+        assert_true(st->bad_records == 1 || (dm->at == 0 && st->skipped == 14) ||
+                    (dm->k == NREC - 1));
+        break;
+    case DAMAGE_FLIPPED:
+        if (dm->bit == 7 && dm->at != 0 && dm->k < NREC - 1)
+            assert_true(st->bad_records >= 1); /* a phasing bit mid-record */
+        break;
+    case DAMAGE_CUT:
+        assert_int_equal(st->bad_records, dm->at ? 1 : 0);
+        break;
+    default:
+        break;
     }
-    others += n - j;
-    assert_true(others <= extra);
 }
 
 static void test_resync_garbage_prepended(void **state)
 {
     (void)state;
-    struct stream s;
-    struct skc_driver_opts o;
-    make_stream(&s, &o);
-    for (int trial = 0; trial < 50; trial++) {
-        uint8_t buf[64 + sizeof s.b];
-        size_t g = 1 + (size_t)(uniform() * 63);
-        for (size_t i = 0; i < g; i++)
-            buf[i] = (uint8_t)(uniform() * 256);
-        memcpy(buf + g, s.b, s.n);
-        struct skc_parser p;
-        assert_int_equal(skc_parser_init(&p, "fob", &o), SKC_OK);
-        struct skc_sample got[NREC + 8];
-        size_t n = feed_all(&p, buf, g + s.n, got, NREC + 8);
-        expect_all_but(got, n, &s, -1, 5);
-        assert_true(same_sample(&got[n - 1], &s.clean[NREC - 1]));
-        struct skc_driver_stats st;
-        skc_parser_stats(&p, &st);
-        assert_true(st.skipped + st.bad_records > 0 || n > NREC);
-    }
+    resync_garbage(fob_stream(), NULL, 5, 0, promises);
 }
 
 static void test_resync_dropped_byte(void **state)
 {
     (void)state;
-    struct stream s;
-    struct skc_driver_opts o;
-    make_stream(&s, &o);
-    for (size_t cut = 0; cut < s.n; cut++) {
-        uint8_t buf[sizeof s.b];
-        memcpy(buf, s.b, cut);
-        memcpy(buf + cut, s.b + cut + 1, s.n - cut - 1);
-        struct skc_parser p;
-        assert_int_equal(skc_parser_init(&p, "fob", &o), SKC_OK);
-        struct skc_sample got[NREC];
-        size_t n = feed_all(&p, buf, s.n - 1, got, NREC);
-        int k = (int)(cut / 15);
-        assert_int_equal(n, NREC - 1);
-        expect_all_but(got, n, &s, k, 0);
-        struct skc_driver_stats st;
-        skc_parser_stats(&p, &st);
-        /* the lost record was counted (phase error), or skipped (its start) */
-        assert_true(st.bad_records == 1 || (cut % 15 == 0 && st.skipped == 14) ||
-                    (k == NREC - 1));
-    }
+    resync_dropped(fob_stream(), promises);
 }
 
 static void test_resync_bit_flips(void **state)
 {
     (void)state;
-    struct stream s;
-    struct skc_driver_opts o;
-    make_stream(&s, &o);
-    for (size_t bit = 0; bit < 8 * s.n; bit++) {
-        uint8_t buf[sizeof s.b];
-        memcpy(buf, s.b, s.n);
-        buf[bit / 8] ^= (uint8_t)(1u << (bit % 8));
-        struct skc_parser p;
-        assert_int_equal(skc_parser_init(&p, "fob", &o), SKC_OK);
-        struct skc_sample got[NREC + 2];
-        size_t n = feed_all(&p, buf, s.n, got, NREC + 2);
-        int k = (int)(bit / 8 / 15);
-        /* every other record intact; k lost or altered (never more than one) */
-        expect_all_but(got, n, &s, k, 1);
-        assert_true(n == NREC || n == NREC - 1);
-        struct skc_driver_stats st;
-        skc_parser_stats(&p, &st);
-        if (n == NREC - 1 && k < NREC - 1)
-            assert_true(st.bad_records + st.skipped > 0);
-        if (bit % 8 == 7 && bit / 8 % 15 != 0 && k < NREC - 1)
-            assert_true(st.bad_records >= 1); /* a phasing bit mid-record */
-    }
+    resync_bit_flips(fob_stream(), promises);
 }
 
 static void test_stream_cut_at_every_byte(void **state)
 {
     (void)state;
-    struct stream s;
-    struct skc_driver_opts o;
-    make_stream(&s, &o);
-    for (size_t cut = 0; cut <= s.n; cut++) {
-        struct skc_parser p;
-        assert_int_equal(skc_parser_init(&p, "fob", &o), SKC_OK);
-        struct skc_sample got[NREC];
-        size_t n = feed_all(&p, s.b, cut, got, NREC);
-        assert_int_equal(n, cut / 15);
-        for (size_t k = 0; k < n; k++)
-            assert_true(same_sample(&got[k], &s.clean[k]));
-        /* the link comes back: the whole stream again, every record decoded */
-        n = feed_all(&p, s.b, s.n, got, NREC);
-        assert_int_equal(n, NREC);
-        assert_true(same_sample(&got[NREC - 1], &s.clean[NREC - 1]));
-        struct skc_driver_stats st;
-        skc_parser_stats(&p, &st);
-        assert_int_equal(st.bad_records, cut % 15 ? 1 : 0);
-    }
+    resync_cut(fob_stream(), promises);
 }
 
 /* ---- the emulated bird: EXAMINE VALUE and commands -------------------------- */
-
-static size_t host_bytes(struct skc_device *d, const uint8_t *b, size_t n, uint8_t *out,
-                         size_t cap, enum skc_dev_event *last)
-{
-    size_t got = 0;
-    for (size_t i = 0; i < n; i++) {
-        size_t k = 0;
-        enum skc_dev_event ev = skc_device_host_byte(d, b[i], out + got, cap - got, &k);
-        if (last)
-            *last = ev;
-        got += k;
-    }
-    return got;
-}
 
 static void test_device_examine_values(void **state)
 {
@@ -624,21 +451,10 @@ static void test_device_events(void **state)
 /* ---- start-up dialogue ---------------------------------------------------------- */
 
 /* After start-up the device's records decode with the host's settings. */
-static void check_stream(struct skc_parser *p, struct skc_device *d, unsigned sensors,
-                         double scale, enum skc_rot_form form)
+static void check_birds(struct skc_parser *p, struct skc_device *d, unsigned sensors,
+                        double scale, enum skc_rot_form form)
 {
-    for (int k = 0; k < 60; k++) {
-        struct skc_sample in = random_sample((unsigned)k % sensors, scale), out[1];
-        uint8_t buf[32];
-        size_t n = skc_device_encode(d, &in, buf, sizeof buf);
-        assert_true(n > 0);
-        assert_int_equal(feed_all(p, buf, n, out, 1), 1);
-        assert_int_equal(out[0].sensor, in.sensor);
-        assert_int_equal(out[0].form, form);
-        for (int i = 0; i < 3; i++)
-            assert_near(out[0].t_m[i], in.t_m[i], 3.6 * scale / 32768.0 * IN);
-        assert_true(rot_err(&out[0], &in) < 6e-4);
-    }
+    check_stream(p, d, sensors, form, 0, 0.9 * scale * IN, 3.6 * scale / 32768.0 * IN, 6e-4);
 }
 
 static void test_dialogue_standalone(void **state)
@@ -650,7 +466,7 @@ static void test_dialogue_standalone(void **state)
     assert_int_equal(skc_parser_init(&p, "fob", NULL), SKC_OK);
     uint8_t sent[512];
     size_t ns;
-    assert_int_equal(dialogue(&p, &d, sent, sizeof sent, &ns, NULL), SKC_STEP_STREAMING);
+    assert_int_equal(run_dialogue(&p, &d, sent, sizeof sent, &ns, NULL), SKC_STEP_STREAMING);
     assert_null(skc_parser_error(&p));
     assert_int_equal(sent[0], 'B');
     assert_int_equal(sent[ns - 1], '@');
@@ -665,7 +481,7 @@ static void test_dialogue_standalone(void **state)
     /* the bird now streams POSITION/QUATERNION: one more start() keeps streaming */
     struct skc_cmd cmd;
     assert_int_equal(skc_parser_start(&p, NULL, 0, &cmd), SKC_STEP_STREAMING);
-    check_stream(&p, &d, 1, 36, SKC_ROT_QUAT);
+    check_birds(&p, &d, 1, 36, SKC_ROT_QUAT);
 }
 
 static void test_dialogue_flock_reads_72(void **state)
@@ -679,7 +495,7 @@ static void test_dialogue_flock_reads_72(void **state)
     assert_int_equal(skc_parser_init(&p, "fob", &host_o), SKC_OK);
     uint8_t sent[512];
     size_t ns;
-    assert_int_equal(dialogue(&p, &d, sent, sizeof sent, &ns, NULL), SKC_STEP_STREAMING);
+    assert_int_equal(run_dialogue(&p, &d, sent, sizeof sent, &ns, NULL), SKC_STEP_STREAMING);
     assert_null(skc_parser_error(&p));
     for (unsigned k = 0; k < 3; k++)
         assert_near(skc_fob_parser_scale_in(&p, k), 72.0, 0);
@@ -694,7 +510,7 @@ static void test_dialogue_flock_reads_72(void **state)
     assert_true(contains(sent, ns, hemi3, 4));
     assert_true(contains(sent, ns, scale2, 3));
     /* the device powered up in POSITION/ANGLES; the host made it MATRIX */
-    check_stream(&p, &d, 3, 72, SKC_ROT_MATRIX);
+    check_birds(&p, &d, 3, 72, SKC_ROT_MATRIX);
 }
 
 static void test_dialogue_erc_gives_144(void **state)
@@ -707,7 +523,7 @@ static void test_dialogue_erc_gives_144(void **state)
     assert_int_equal(skc_parser_init(&p, "fob", NULL), SKC_OK); /* all birds found */
     uint8_t sent[512];
     size_t ns;
-    assert_int_equal(dialogue(&p, &d, sent, sizeof sent, &ns, NULL), SKC_STEP_STREAMING);
+    assert_int_equal(run_dialogue(&p, &d, sent, sizeof sent, &ns, NULL), SKC_STEP_STREAMING);
     struct skc_driver_stats st;
     skc_parser_stats(&p, &st);
     assert_int_equal(st.sensors, 2);
@@ -718,7 +534,7 @@ static void test_dialogue_erc_gives_144(void **state)
     assert_true(contains(sent, ns, autoconf, 3));
     const uint8_t fmt_erc[2] = {0xF3, ']'};
     assert_false(contains(sent, ns, fmt_erc, 2)); /* no format for the ERC */
-    check_stream(&p, &d, 2, 144, SKC_ROT_QUAT);
+    check_birds(&p, &d, 2, 144, SKC_ROT_QUAT);
 }
 
 static void test_dialogue_expanded_addressing(void **state)
@@ -731,12 +547,12 @@ static void test_dialogue_expanded_addressing(void **state)
     assert_int_equal(skc_parser_init(&p, "fob", &o), SKC_OK);
     uint8_t sent[1024];
     size_t ns;
-    assert_int_equal(dialogue(&p, &d, sent, sizeof sent, &ns, NULL), SKC_STEP_STREAMING);
+    assert_int_equal(run_dialogue(&p, &d, sent, sizeof sent, &ns, NULL), SKC_STEP_STREAMING);
     const uint8_t b16[2] = {0xE0, ']'}, b18[2] = {0xE2, ']'}, b15[2] = {0xFF, ']'};
     assert_true(contains(sent, ns, b15, 2));
     assert_true(contains(sent, ns, b16, 2));
     assert_true(contains(sent, ns, b18, 2));
-    check_stream(&p, &d, 18, 36, SKC_ROT_QUAT);
+    check_birds(&p, &d, 18, 36, SKC_ROT_QUAT);
 }
 
 static void test_dialogue_scale_override(void **state)
@@ -750,7 +566,7 @@ static void test_dialogue_scale_override(void **state)
     assert_int_equal(skc_parser_init(&p, "fob", &host_o), SKC_OK);
     uint8_t sent[512];
     size_t ns;
-    assert_int_equal(dialogue(&p, &d, sent, sizeof sent, &ns, NULL), SKC_STEP_STREAMING);
+    assert_int_equal(run_dialogue(&p, &d, sent, sizeof sent, &ns, NULL), SKC_STEP_STREAMING);
     const uint8_t scale1[3] = {0xF1, 'O', 3};
     assert_false(contains(sent, ns, scale1, 3));
     assert_near(skc_fob_parser_scale_in(&p, 1), 72.0, 0);
@@ -771,7 +587,7 @@ static void test_dialogue_bird_not_running(void **state)
     assert_int_equal(skc_device_init(&d, "fob", &o), SKC_OK);
     skc_fob_dev_set_standby(&d, 2);
     assert_int_equal(skc_parser_init(&p, "fob", &o), SKC_OK);
-    assert_int_equal(dialogue(&p, &d, NULL, 0, NULL, NULL), SKC_STEP_FAIL);
+    assert_int_equal(run_dialogue(&p, &d, NULL, 0, NULL, NULL), SKC_STEP_FAIL);
     const char *e = skc_parser_error(&p);
     assert_non_null(e);
     assert_non_null(strstr(e, "FBB address 2"));
@@ -812,21 +628,21 @@ static void test_dialogue_failures(void **state)
     struct skc_device d;
     assert_int_equal(skc_device_init(&d, "fob", &dev_o), SKC_OK);
     assert_int_equal(skc_parser_init(&p, "fob", &host_o), SKC_OK);
-    assert_int_equal(dialogue(&p, &d, NULL, 0, NULL, NULL), SKC_STEP_FAIL);
+    assert_int_equal(run_dialogue(&p, &d, NULL, 0, NULL, NULL), SKC_STEP_FAIL);
     assert_non_null(strstr(skc_parser_error(&p), "4 birds asked for"));
 
     /* a fatal error code */
     assert_int_equal(skc_device_init(&d, "fob", &dev_o), SKC_OK);
     skc_fob_dev_set_error(&d, 4);
     assert_int_equal(skc_parser_init(&p, "fob", &dev_o), SKC_OK);
-    assert_int_equal(dialogue(&p, &d, NULL, 0, NULL, NULL), SKC_STEP_FAIL);
+    assert_int_equal(run_dialogue(&p, &d, NULL, 0, NULL, NULL), SKC_STEP_FAIL);
     assert_non_null(strstr(skc_parser_error(&p), "transmitter EEPROM"));
 
     /* a warning code does not stop it */
     assert_int_equal(skc_device_init(&d, "fob", &dev_o), SKC_OK);
     skc_fob_dev_set_error(&d, 32);
     assert_int_equal(skc_parser_init(&p, "fob", &dev_o), SKC_OK);
-    assert_int_equal(dialogue(&p, &d, NULL, 0, NULL, NULL), SKC_STEP_STREAMING);
+    assert_int_equal(run_dialogue(&p, &d, NULL, 0, NULL, NULL), SKC_STEP_STREAMING);
     assert_string_equal(skc_fob_error_str(32), "receiver saturated");
     assert_false(skc_fob_error_fatal(32));
     assert_true(skc_fob_error_fatal(200));
