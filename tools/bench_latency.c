@@ -72,10 +72,10 @@
 #include <sys/syscall.h>
 #include <sys/types.h>
 #include <sys/wait.h>
-#include <termios.h>
 #include <time.h>
 #include <unistd.h>
 
+#include "cli.h"
 #include "sim_gen.h"
 #include "skelcal/driver.h"
 
@@ -139,22 +139,9 @@ static char slave_path[128];
 
 static void pty_open(void)
 {
-    master = posix_openpt(O_RDWR | O_NOCTTY);
-    if (master < 0 || grantpt(master) != 0 || unlockpt(master) != 0)
-        die("posix_openpt");
-    const char *name = ptsname(master);
-    if (!name || strlen(name) >= sizeof slave_path)
-        die("ptsname");
-    snprintf(slave_path, sizeof slave_path, "%s", name);
-    /* our own slave descriptor: raw before any byte (as skelcal-rig does) */
-    slave = open(slave_path, O_RDWR | O_NOCTTY);
-    struct termios t;
-    if (slave < 0 || tcgetattr(slave, &t) != 0)
-        die("pty slave");
-    cfmakeraw(&t);
-    if (tcsetattr(slave, TCSANOW, &t) != 0)
-        die("tcsetattr");
-    fcntl(master, F_SETFL, O_NONBLOCK);
+    const char *what;
+    if (skc_cli_pty_open(&master, &slave, slave_path, sizeof slave_path, &what) != 0)
+        die(what);
 }
 
 static pid_t daemon_pid = -1; /* the process reading the slave: skelcald or the baseline */

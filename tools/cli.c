@@ -1,4 +1,6 @@
 /* cli.c: command-line helpers shared by skelcal's programs (tools/cli.h). */
+#define _XOPEN_SOURCE 700 /* posix_openpt, grantpt, unlockpt, ptsname; cfmakeraw below */
+#define _DEFAULT_SOURCE
 #include "cli.h"
 
 #include <errno.h>
@@ -7,8 +9,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
+#include <termios.h>
 #include <unistd.h>
 
 static const char *missing;
@@ -134,4 +138,33 @@ int skc_cli_run_sibling(const char *argv0, const char *name, char *const *args)
         if (errno != EINTR)
             return -1;
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+int skc_cli_pty_open(int *master, int *slave, char *path, size_t cap, const char **what)
+{
+    *master = *slave = -1;
+    *what = "posix_openpt";
+    *master = posix_openpt(O_RDWR | O_NOCTTY);
+    if (*master < 0 || grantpt(*master) != 0 || unlockpt(*master) != 0)
+        return -1;
+    *what = "ptsname";
+    const char *name = ptsname(*master);
+    if (!name || strlen(name) >= cap) {
+        errno = name ? ENAMETOOLONG : errno;
+        return -1;
+    }
+    snprintf(path, cap, "%s", name);
+    *what = "the pty's slave";
+    *slave = open(path, O_RDWR | O_NOCTTY);
+    struct termios t;
+    if (*slave < 0 || tcgetattr(*slave, &t) != 0)
+        return -1;
+    cfmakeraw(&t);
+    if (tcsetattr(*slave, TCSANOW, &t) != 0)
+        return -1;
+    *what = "fcntl";
+    int fl = fcntl(*master, F_GETFL);
+    if (fl < 0 || fcntl(*master, F_SETFL, fl | O_NONBLOCK) != 0)
+        return -1;
+    return 0;
 }

@@ -32,4 +32,12 @@ int skc_cli_split(const char *list, char *buf, size_t cap, const char **out, int
 ** Returns its exit status, or -1 with a message on stderr. */
 int skc_cli_run_sibling(const char *argv0, const char *name, char *const *args);
 
+/* A pseudo-terminal for a tracker played by a program: path names the slave
+** (what skelcald opens), the master is non-blocking, and our own slave
+** descriptor is raw before any byte (a fresh pty is cooked and would mangle
+** records; it also keeps the pty open between readers, and FIONREAD on it
+** tells what the reader has not read yet). 0, or -1 with errno and *what
+** naming the step that failed. */
+int skc_cli_pty_open(int *master, int *slave, char *path, size_t cap, const char **what);
+
 #endif

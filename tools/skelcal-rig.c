@@ -24,7 +24,6 @@
 #define _XOPEN_SOURCE 600
 #define _DEFAULT_SOURCE
 #include <errno.h>
-#include <fcntl.h>
 #include <math.h>
 #include <poll.h>
 #include <signal.h>
@@ -32,7 +31,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/ioctl.h>
-#include <termios.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -163,28 +161,11 @@ struct pty {
 
 static int pty_open(struct pty *p, const char *link)
 {
-    p->master = posix_openpt(O_RDWR | O_NOCTTY);
-    if (p->master < 0 || grantpt(p->master) != 0 || unlockpt(p->master) != 0) {
-        perror("skelcal-rig: posix_openpt");
+    const char *what;
+    if (skc_cli_pty_open(&p->master, &p->slave, p->path, sizeof p->path, &what) != 0) {
+        fprintf(stderr, "skelcal-rig: %s: %s\n", what, strerror(errno));
         return -1;
     }
-    const char *name = ptsname(p->master);
-    if (!name || strlen(name) >= sizeof p->path)
-        return -1;
-    strcpy(p->path, name);
-    /* Our own slave descriptor: raw mode before any byte (a fresh pty is
-    ** cooked and would mangle records), and FIONREAD on it tells how much the
-    ** reader has not read yet. */
-    p->slave = open(p->path, O_RDWR | O_NOCTTY);
-    struct termios t;
-    if (p->slave < 0 || tcgetattr(p->slave, &t) != 0) {
-        perror("skelcal-rig: slave");
-        return -1;
-    }
-    cfmakeraw(&t);
-    if (tcsetattr(p->slave, TCSANOW, &t) != 0)
-        return -1;
-    fcntl(p->master, F_SETFL, O_NONBLOCK);
     if (link) {
         char tmp[4200];
         snprintf(tmp, sizeof tmp, "%s.new", link);

@@ -49,10 +49,10 @@
 #include <sys/syscall.h>
 #include <sys/types.h>
 #include <sys/wait.h>
-#include <termios.h>
 #include <time.h>
 #include <unistd.h>
 
+#include "cli.h"
 #include "sim_gen.h"
 #include "skelcal/driver.h"
 
@@ -128,21 +128,9 @@ static int io_fd = -1, sc_fd = -1;
 
 static void pty_open(void)
 {
-    master = posix_openpt(O_RDWR | O_NOCTTY);
-    if (master < 0 || grantpt(master) != 0 || unlockpt(master) != 0)
-        die("posix_openpt");
-    const char *name = ptsname(master);
-    if (!name || strlen(name) >= sizeof slave_path)
-        die("ptsname");
-    snprintf(slave_path, sizeof slave_path, "%s", name);
-    slave = open(slave_path, O_RDWR | O_NOCTTY);
-    struct termios t;
-    if (slave < 0 || tcgetattr(slave, &t) != 0)
-        die("pty slave");
-    cfmakeraw(&t);
-    if (tcsetattr(slave, TCSANOW, &t) != 0)
-        die("tcsetattr");
-    fcntl(master, F_SETFL, O_NONBLOCK);
+    const char *what;
+    if (skc_cli_pty_open(&master, &slave, slave_path, sizeof slave_path, &what) != 0)
+        die(what);
 }
 
 static long long proc_rchar(void)
@@ -360,7 +348,9 @@ static void read_status(const char *path, struct status *s)
 static int usage(void)
 {
     fprintf(stderr, "usage: soak [PATH/skelcald] [--frames N] [--data DIR] "
-                    "[--wrap mirror|modulo] [--keep]\n");
+                    "[--wrap mirror|modulo] [--keep]\n"
+                    "  --frames N   frames at 120 Hz, at least %d (two minutes; default an hour)\n",
+            2 * MINUTE_FRAMES);
     return 2;
 }
 
@@ -375,7 +365,7 @@ int main(int argc, char **argv)
         if (!strcmp(argv[i], "--frames") && i + 1 < argc) {
             char *end;
             frames = strtoull(argv[++i], &end, 10);
-            if (*end || frames < MINUTE_FRAMES)
+            if (*end || frames < 2 * MINUTE_FRAMES) /* memory is compared after minute one */
                 return usage();
         } else if (!strcmp(argv[i], "--data") && i + 1 < argc) {
             data = argv[++i];
