@@ -38,8 +38,8 @@
 **     every VRPN tracker; VESS vsFastrak uses it unchanged, unlike its Flock
 **     driver which conjugates).
 **
-** Start-up (S1 reset(), S4): 'c', 'S' (status: is it there, which sensors),
-** per station l<st>,1 H<st>,x,y,z O<st>,list (l<st>,0 for stations not used),
+** Start-up (S1 reset(), S4): 'c', 'S' (status: is it there), 'l1' when no
+** stations were asked for (which are on), per station l<st>,1 H<st>,x,y,z O<st>,list (l<st>,0 for stations not used),
 ** 'U' or 'u', 'f' or 'F', 'S' again (the status flags must show the format and
 ** units asked for), 'C'. Single-letter commands take no CR; commands with
 ** parameters end with CR (S9 p.34).
@@ -67,6 +67,7 @@
 /* The 'S' record is 55 bytes (S9 p.69), an IS-900's 54 (S1): ask for what both
 ** send; the rest is flushed before the next step. */
 #define STATUS_ASK 54
+#define ACTIVE_REPLY 9 /* "21l1010" CR LF */
 #define LINE_MAX 128
 
 /* ---- protocol tables -------------------------------------------------------- */
@@ -215,7 +216,8 @@ static int put_ascii(char *dst, const struct item *it, double v)
 /* ---- host side --------------------------------------------------------------------- */
 
 enum host_step {
-    H_BEGIN = 0, H_STOP, H_STATUS, H_STATION, H_UNITS, H_FORMAT, H_VERIFY, H_STREAM, H_DONE
+    H_BEGIN = 0, H_STOP, H_STATUS, H_ACTIVE, H_STATION, H_UNITS, H_FORMAT, H_VERIFY, H_STREAM,
+    H_DONE
 };
 
 struct host {
@@ -375,11 +377,35 @@ static enum skc_step host_start(void *st, const uint8_t *r, size_t n, struct skc
                          "the cable, the baud rate and that the FASTRAK is on", n);
             return SKC_STEP_FAIL;
         }
-        /* byte 13, the map of sensors present (S9 p.69): used only to pick the
-        ** stations when none were asked for. */
+        if (h->opts.n_sensors) {
+            h->cursor = 1;
+            h->sub = 0;
+            return station_cmd(h, c);
+        }
+        /* None asked for: which stations are on (a station is on when it has
+        ** a receiver, S9 p.54). Byte 13 of the status, "the map of present
+        ** sensors" (S9 p.69), has no documented encoding: it is the fallback
+        ** (as a hex digit, bit s-1 for station s) when the query is not
+        ** answered. */
         int map = hexval(r[12]);
-        if (!h->opts.n_sensors && map > 0)
+        if (map > 0)
             h->stations = (uint8_t)(map & 0xF);
+        skc_cmd_begin(c, 200, ACTIVE_REPLY);
+        skc_cmd_text(c, "l1\r");
+        return send(h, H_ACTIVE);
+    }
+    case H_ACTIVE: {
+        /* "21l" and a '0' or '1' for each of the four stations (S9 p.54; the
+        ** IS-900 guide's example "21l1010"; VRPN's first Fastrak driver read
+        ** it so) */
+        unsigned on = 0;
+        int ok = n >= ACTIVE_REPLY - 2 && r[0] == '2' && r[2] == 'l';
+        for (unsigned i = 0; ok && i < SKC_FASTRAK_STATIONS; i++) {
+            ok = r[3 + i] == '0' || r[3 + i] == '1';
+            on |= (r[3 + i] == '1' ? 1u : 0u) << i;
+        }
+        if (ok && on)
+            h->stations = (uint8_t)on;
         h->cursor = 1;
         h->sub = 0;
         return station_cmd(h, c);

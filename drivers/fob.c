@@ -35,10 +35,15 @@
 **     column, so the 9 words in wire order ARE R in row-major order.
 **   QUATERNION: the laserBIRD guide (S7 p.69) says q is extracted from the
 **     MATRIX output (Shepperd's method), i.e. q is the rotation of M, the
-**     inverse of ours: VRPN vrpn_Flock.C ("the flock reports ... the inverse of
-**     the quat needed for xfSrcFromSensor", so it negates x, y, z) and VESS
-**     ("the flock's quaternion is the conjugate of what VESS expects") agree.
-**     So q_sensor_to_world = (q0, -q1, -q2, -q3).
+**     inverse of ours. VESS ("the flock's quaternion is the conjugate of what
+**     VESS expects") and vrjuggler (S3) conjugate; VRPN's vrpn_Flock.C once
+**     did ("the flock reports ... the inverse of the quat needed for
+**     xfSrcFromSensor") but its current default (invertQuaternion false)
+**     does not, saying the manual has the Flock report as other trackers do.
+**     We follow the guide and conjugate: q_sensor_to_world = (q0, -q1, -q2,
+**     -q3). tests/test_fob.c holds the three forms to the manual's formulas
+**     and to each other; on hardware, comparing a bird's MATRIX and
+**     QUATERNION output would settle it (not yet done).
 **   Frame: the transmitter's; +Z points down (protocols.md 1.7). Hemisphere
 **     commands choose the half-space; src/pose.c unflips what crosses it.
 **
@@ -144,8 +149,7 @@ enum {
 #define FS_RUNNING 0x40
 #define FS_RECEIVER 0x20
 #define FS_ERT 0x10
-#define FS_ERT1 0x02
-#define FS_XMTR 0x01
+#define FS_XMTR 0x01 /* a transmitter; with FS_ERT, ERT #0 (S2's ERT0; 0x02-0x08 ERT #1-#3) */
 
 /* Bird status word bits (S7 p.52, S2). */
 #define BS_MASTER (1u << 15)
@@ -830,7 +834,7 @@ static uint8_t flock_status_byte(const struct dev *d, unsigned a)
     if (u->receiver)
         b |= FS_RECEIVER;
     else
-        b |= FS_ERT | FS_ERT1 | FS_XMTR; /* the ERC drives the transmitter */
+        b |= FS_ERT | FS_XMTR; /* the ERC, driving one extended-range transmitter */
     if (a == 1 && u->receiver && d->unit[d->n_units].receiver)
         b |= FS_XMTR; /* no ERC: the master has the transmitter */
     return b;

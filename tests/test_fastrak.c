@@ -366,7 +366,7 @@ static void test_dialogue_default(void **state)
     assert_null(skc_parser_error(&p));
     assert_int_equal(sent[0], 'c');
     assert_int_equal(sent[ns - 1], 'C');
-    assert_true(contains_str(sent, ns, "l1,1\rH1,1,0,0\rO1,2,11,1\r"));
+    assert_true(contains_str(sent, ns, "Sl1\rl1,1\rH1,1,0,0\rO1,2,11,1\r")); /* which are on */
     assert_true(contains_str(sent, ns, "l4,1\rH4,1,0,0\rO4,2,11,1\r"));
     assert_true(contains_str(sent, ns, "UfS"));
     struct skc_driver_stats st;
@@ -418,6 +418,51 @@ static void test_dialogue_sensor_map(void **state)
     check_stream(&p, &d, 3, SKC_ROT_QUAT, 0, 0.9, 1e-6, 1e-6);
 }
 
+/* The stations on: from the answer to l1 when there is one, else from the
+** status record's sensor map, else all four. */
+static void test_dialogue_active_stations(void **state)
+{
+    (void)state;
+    static const struct {
+        const char *answer; /* to l1 */
+        const char *expect; /* in what the host sends next */
+        unsigned sensors;
+    } cases[] = {
+        {"21l0101\r\n", "l1,0\r", 4},     /* stations 2 and 4 */
+        {"21l0101\r\n", "l2,1\r", 4},
+        {"21l1100\r\n", "l3,0\r", 2},
+        {"garbage!!", "l3,0\r", 2},        /* the map in the status says 1 and 2 */
+        {"21l0000\r\n", "l2,1\r", 2},     /* nothing on: the map again */
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        struct skc_parser p;
+        struct skc_cmd cmd;
+        assert_int_equal(skc_parser_init(&p, "fastrak", NULL), SKC_OK);
+        assert_int_equal(skc_parser_start(&p, NULL, 0, &cmd), SKC_STEP_SEND); /* c */
+        assert_int_equal(skc_parser_start(&p, NULL, 0, &cmd), SKC_STEP_SEND); /* S */
+        static const char status[] = "21S001    F33  4.0.00skelcal serial-replay rig       \r\n";
+        assert_int_equal(skc_parser_start(&p, (const uint8_t *)status, 54, &cmd), SKC_STEP_SEND);
+        assert_memory_equal(cmd.out, "l1\r", 3);
+        assert_int_equal(cmd.reply_len, 9);
+        uint8_t sent[1024];
+        size_t ns = 0;
+        const char *a = cases[k].answer;
+        enum skc_step st = skc_parser_start(&p, (const uint8_t *)a, strlen(a), &cmd);
+        for (int i = 0; st == SKC_STEP_SEND && i < 40; i++) {
+            memcpy(sent + ns, cmd.out, cmd.out_len);
+            ns += cmd.out_len;
+            if (cmd.out_len == 1 && cmd.out[0] == 'U')
+                break;
+            st = skc_parser_start(&p, NULL, 0, &cmd);
+        }
+        if (!contains(sent, ns, (const uint8_t *)cases[k].expect, strlen(cases[k].expect)))
+            fail_msg("answer %zu: no %s", k, cases[k].expect);
+        struct skc_driver_stats s;
+        skc_parser_stats(&p, &s);
+        assert_int_equal(s.sensors, cases[k].sensors);
+    }
+}
+
 static void test_dialogue_failures(void **state)
 {
     (void)state;
@@ -460,6 +505,7 @@ int main(void)
         cmocka_unit_test(test_dialogue_default),
         cmocka_unit_test(test_dialogue_reconfigures),
         cmocka_unit_test(test_dialogue_sensor_map),
+        cmocka_unit_test(test_dialogue_active_stations),
         cmocka_unit_test(test_dialogue_failures),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
