@@ -39,8 +39,10 @@
 **   Item 6 (direction-cosine matrix) is not verified and not supported.
 **
 ** Start-up (S1 reset(), S11): CR 'P' (single record: ends continuous output),
-** F1 (binary), U0 / U1 (inches / cm) [U: the Liberty's units command is not in
-** the sources; taken from the Polhemus family], H*,x,y,z, O*,2,7,8,1
+** F1 (binary), U0 / U1 (inches / cm) [U: the Patriot manual lists "U Set
+** Units" without its values in what is stored; ana-GT/trackerd, written for a
+** Liberty HS, sends U1 "in cm"; VRPN and S11 send no U and read inches, our
+** default], H*,x,y,z, O*,2,7,8,1
 ** (position, quaternion, timestamp, CR LF; 4 for Euler), Q0 (zero the
 ** timestamp, S1), ^U0 (active stations: uint16 detected and active bitmaps,
 ** S11), C (continuous). Commands end with CR; 'P' takes none (S1).
