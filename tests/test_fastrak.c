@@ -3,15 +3,18 @@
 ** protocols.md 2.8 (binary 29 bytes, ASCII 47 bytes) decoded and encoded byte
 ** for byte; the direction-cosine and Euler conventions against the manual's
 ** Note 3; random poses through the emulated tracker and back in binary and
-** ASCII, inches and centimetres, quaternion, Euler and direction cosines;
-** resynchronisation after garbage, a dropped byte, a flipped bit and a cut
-** stream; the start-up dialogue against the emulated tracker and its failures.
+** ASCII, inches and centimetres, quaternion, Euler and direction cosines, and
+** through the encoder written from the spec (wire_spec.h, which reproduces the
+** worked examples); resynchronisation after garbage, a dropped byte, a flipped
+** bit and a cut stream; the start-up dialogue against the emulated tracker and
+** its failures.
 */
 #include "testutil.h"
 
 #define DRIVERTEST_SEED 0x2545F4914F6CDD1Du
 #define DRIVERTEST_MAX_STEPS 200
 #include "drivertest.h"
+#include "wire_spec.h"
 
 #include <stdio.h>
 
@@ -167,7 +170,11 @@ static void test_forms_agree(void **state)
 
 /* ---- round trips ------------------------------------------------------------------ */
 
-static void roundtrip(int ascii, int metric, int euler, int matrix)
+/* 300 random poses, stations 1..4, through the emulated tracker's encoder, or (spec)
+** through the one written from protocols.md (wire_spec.h: the host's list 2, 11 or 4,
+** 1), and back. Binary to float32; ASCII to half the last digit: 0.005 in or cm,
+** 0.005 deg an angle (three of them), 5e-5 a quaternion component or cosine. */
+static void roundtrip(int ascii, int metric, int euler, int matrix, int spec)
 {
     struct skc_driver_opts o = {.ascii = ascii, .metric = metric, .euler = euler,
                                 .matrix = matrix};
@@ -175,21 +182,27 @@ static void roundtrip(int ascii, int metric, int euler, int matrix)
     struct skc_parser p;
     assert_int_equal(skc_device_init(&d, "fastrak", &o), SKC_OK);
     assert_int_equal(skc_parser_init(&p, "fastrak", &o), SKC_OK);
+    const unsigned list[3] = {2, euler ? 4u : 11u, 1};
     double unit = metric ? 0.01 : IN;
-    double pos_tol = ascii ? 0.005 * unit + 1e-12 : 1e-6;
     double rot_tol = ascii ? (euler ? 3 * 0.005 * M_PI / 180 : 2.5e-4) : 1e-6;
+    size_t len = 3 + (ascii ? 7u : 4u) * (euler ? 6u : matrix ? 12u : 7u) + 2;
     for (int k = 0; k < 300; k++) {
         struct skc_sample in = random_sample((unsigned)k % 4, metric ? 2.0 : 0.9), out[1];
         uint8_t buf[128];
-        size_t n = skc_device_encode(&d, &in, buf, sizeof buf);
-        assert_true(n > 0);
+        size_t n = spec ? spec_fastrak_record(&in, list, 3, unit, ascii, buf, sizeof buf)
+                        : skc_device_encode(&d, &in, buf, sizeof buf);
+        assert_int_equal(n, len);
         assert_int_equal(feed_all(&p, buf, n, out, 1), 1);
         assert_int_equal(out[0].sensor, in.sensor);
+        assert_int_equal(out[0].form, euler || matrix ? SKC_ROT_MATRIX : SKC_ROT_QUAT);
+        assert_true(isnan(out[0].time_s));
         for (int i = 0; i < 3; i++)
-            assert_near(out[0].t_m[i], in.t_m[i], pos_tol);
+            assert_near(out[0].t_m[i], in.t_m[i],
+                        ascii ? 0.005 * unit + 1e-12 : spec_f32_tol(in.t_m[i]));
         double e = rot_err(&out[0], &in);
         if (!(e < rot_tol))
-            fail_msg("ascii %d euler %d matrix %d: rotation off by %g", ascii, euler, matrix, e);
+            fail_msg("ascii %d euler %d matrix %d spec %d: rotation off by %g", ascii, euler,
+                     matrix, spec, e);
     }
     struct skc_driver_stats st;
     skc_parser_stats(&p, &st);
@@ -198,15 +211,53 @@ static void roundtrip(int ascii, int metric, int euler, int matrix)
     assert_int_equal(st.sensors, 4);
 }
 
+/* Binary and ASCII, inches and cm, quaternion, Euler and (not in wire_spec.h)
+** direction cosines. */
+static void roundtrip_all(int spec)
+{
+    for (int ascii = 0; ascii < 2; ascii++)
+        for (int metric = 0; metric < 2; metric++) {
+            roundtrip(ascii, metric, 0, 0, spec);
+            roundtrip(ascii, metric, 1, 0, spec);
+            if (!spec)
+                roundtrip(ascii, metric, 0, 1, spec);
+        }
+}
+
 static void test_roundtrip_all(void **state)
 {
     (void)state;
-    for (int ascii = 0; ascii < 2; ascii++)
-        for (int metric = 0; metric < 2; metric++) {
-            roundtrip(ascii, metric, 0, 0);
-            roundtrip(ascii, metric, 1, 0);
-            roundtrip(ascii, metric, 0, 1);
-        }
+    roundtrip_all(0);
+}
+
+/* ---- the encoder written from the spec (wire_spec.h) ------------------------------ */
+
+/* It reproduces protocols.md 2.8's binary and ASCII records (list 2,4,1, inches), and
+** its ISOTRAK / 3SPACE 16-bit record (q = 90 deg about z), which no parser here reads. */
+static void test_spec_encoder_examples(void **state)
+{
+    (void)state;
+    static const unsigned list[3] = {2, 4, 1};
+    static const uint8_t ex_16bit[20] = {0xB0, 0x31, 0x20, 0x0C, 0x13, 0x3A, 0x76,
+                                         0x48, 0x63, 0x04, 0x02, 0x5A, 0x00, 0x00,
+                                         0x00, 0x05, 0x00, 0x02, 0x5A, 0x02};
+    struct skc_sample in = example_sample();
+    uint8_t out[64];
+    assert_int_equal(spec_fastrak_record(&in, list, 3, IN, 0, out, sizeof out), 29);
+    assert_memory_equal(out, ex_binary, sizeof ex_binary);
+    assert_int_equal(spec_fastrak_record(&in, list, 3, IN, 1, out, sizeof out), 47);
+    assert_memory_equal(out, ex_ascii, 47);
+    in.form = SKC_ROT_QUAT;
+    const double q[4] = {sqrt(0.5), 0, 0, sqrt(0.5)};
+    memcpy(in.q, q, sizeof q);
+    assert_int_equal(spec_isotrak16_record(&in, out), 20);
+    assert_memory_equal(out, ex_16bit, sizeof ex_16bit);
+}
+
+static void test_spec_roundtrip(void **state)
+{
+    (void)state;
+    roundtrip_all(1);
 }
 
 /* Extended-precision items as the emulated tracker sends them. */
@@ -498,6 +549,8 @@ int main(void)
         cmocka_unit_test(test_direction_cosines_note3),
         cmocka_unit_test(test_forms_agree),
         cmocka_unit_test(test_roundtrip_all),
+        cmocka_unit_test(test_spec_encoder_examples),
+        cmocka_unit_test(test_spec_roundtrip),
         cmocka_unit_test(test_extended_items),
         cmocka_unit_test(test_resync_binary),
         cmocka_unit_test(test_resync_ascii),

@@ -3,14 +3,17 @@
 ** protocols.md 1.5 and 1.11 decoded and encoded byte for byte; the orientation
 ** conventions checked against the manual's matrix formula (protocols.md 1.4);
 ** random poses through the emulated bird and back in every record format and
-** scale; resynchronisation after garbage, a dropped byte, a flipped bit and a
-** cut stream; the start-up dialogue against the emulated flock (standalone,
-** flock, ERC, expanded addressing, matrix format) and its failures.
+** scale, and through the encoder written from the spec (wire_spec.h, which
+** reproduces the worked examples); resynchronisation after garbage, a dropped
+** byte, a flipped bit and a cut stream; the start-up dialogue against the
+** emulated flock (standalone, flock, ERC, expanded addressing, matrix format)
+** and its failures.
 */
 #include "testutil.h"
 
 #define DRIVERTEST_SEED 0x9E3779B97F4A7C15u
 #include "drivertest.h"
+#include "wire_spec.h"
 
 #include <stdio.h>
 
@@ -242,49 +245,109 @@ static void test_azimuth_90_matrix(void **state)
 
 /* ---- round trips ---------------------------------------------------------------- */
 
-static void roundtrip(int euler, int matrix, double scale, unsigned birds)
+/* 400 random poses through the emulated bird's encoder, or (spec) through the one
+** written from protocols.md (wire_spec.h), to a parser told the format, scale and
+** birds. Group mode (an address byte, FBB address sensor + 1) for several birds, and
+** at 144 in: an ERC, so a flock, even with one bird. To the wire's quantisation:
+** rounded, then bits 1..0 dropped, 3.5 counts at most. */
+static void roundtrip(int euler, int matrix, double scale, unsigned birds, int spec)
 {
     struct skc_driver_opts o = {.n_sensors = birds, .euler = euler, .matrix = matrix,
                                 .scale_in = scale};
+    enum spec_fob_format f = euler    ? SPEC_FOB_POS_ANGLES
+                             : matrix ? SPEC_FOB_POS_MATRIX
+                                      : SPEC_FOB_POS_QUAT;
+    int group = birds > 1 || scale == 144.0;
     struct skc_device d;
     struct skc_parser p;
     assert_int_equal(skc_device_init(&d, "fob", &o), SKC_OK);
     assert_int_equal(skc_parser_init(&p, "fob", &o), SKC_OK);
-    double pos_tol = 3.6 * scale / 32768.0 * IN; /* round, then 2 bits dropped */
+    /* a 14-bit step: 180/8192 deg an angle, three of them; 1/8192 a matrix element
+    ** (+1.0 goes as 0x7FFF); R from the quaternion up to 4 component steps */
+    const double step = 4.0 / 32768.0, pos_tol = 3.6 * scale / 32768.0 * IN;
+    const double rot_tol = euler ? 3 * step * M_PI : matrix ? 1.05 * step : 4.5 * step;
+    size_t len = 2u * (euler ? 6 : matrix ? 12 : 7) + (group ? 1u : 0u);
     for (int k = 0; k < 400; k++) {
         struct skc_sample in = random_sample((unsigned)k % birds, scale), out[1];
         uint8_t buf[32];
-        size_t n = skc_device_encode(&d, &in, buf, sizeof buf);
-        assert_true(n > 0);
+        int addr = group ? (int)in.sensor + 1 : -1;
+        size_t n = spec ? spec_fob_record(&in, f, scale, addr, buf, sizeof buf)
+                        : skc_device_encode(&d, &in, buf, sizeof buf);
+        assert_int_equal(n, len);
         assert_int_equal(feed_all(&p, buf, n, out, 1), 1);
         assert_int_equal(out[0].sensor, in.sensor);
+        assert_int_equal(out[0].form, f == SPEC_FOB_POS_QUAT ? SKC_ROT_QUAT : SKC_ROT_MATRIX);
+        assert_true(isnan(out[0].time_s));
         for (int i = 0; i < 3; i++)
             assert_near(out[0].t_m[i], in.t_m[i], pos_tol);
-        /* 14-bit angles: 0.022 deg a step, three of them; elements 1.2e-4 */
         double e = rot_err(&out[0], &in);
-        if (!(e < (euler ? 2.5e-3 : 6e-4)))
-            fail_msg("format %d/%d: rotation off by %g rad", euler, matrix, e);
+        if (!(e < rot_tol))
+            fail_msg("format %d/%d, spec %d: rotation off by %g rad", euler, matrix, spec, e);
     }
     struct skc_driver_stats st;
     skc_parser_stats(&p, &st);
     assert_int_equal(st.records, 400);
+    assert_near(st.scale_in, scale, 0);
     if (st.bad_records + st.skipped != 0)
         fail_msg("format %d/%d, %u birds: %llu bad records, %llu bytes skipped", euler, matrix,
                  birds, (unsigned long long)st.bad_records, (unsigned long long)st.skipped);
 }
 
+/* Every format at 36, 72 and 144 in, one bird (standalone but at 144) and a flock. */
+static void roundtrip_all(int spec)
+{
+    static const double scales[3] = {36, 72, 144};
+    for (int s = 0; s < 3; s++) {
+        roundtrip(0, 0, scales[s], 1, spec);
+        roundtrip(0, 1, scales[s], 1, spec);
+        roundtrip(1, 0, scales[s], 1, spec);
+        roundtrip(0, 0, scales[s], 5, spec);
+        roundtrip(0, 1, scales[s], 3, spec);
+        roundtrip(1, 0, scales[s], 2, spec);
+    }
+}
+
 static void test_roundtrip_all_formats_and_scales(void **state)
 {
     (void)state;
-    static const double scales[3] = {36, 72, 144};
-    for (int s = 0; s < 3; s++) {
-        roundtrip(0, 0, scales[s], 1);
-        roundtrip(0, 1, scales[s], 1);
-        roundtrip(1, 0, scales[s], 1);
-        roundtrip(0, 0, scales[s], 5);
-        roundtrip(0, 1, scales[s], 3);
-        roundtrip(1, 0, scales[s], 2);
-    }
+    roundtrip_all(0);
+}
+
+/* ---- the encoder written from the spec (wire_spec.h) ------------------------------ */
+
+/* It reproduces protocols.md's bytes: S7 p.45's words (1.5) and both 1.11 records. */
+static void test_spec_encoder_examples(void **state)
+{
+    (void)state;
+    static const uint8_t s7[6] = {0xC8, 0x08, 0x51, 0x19, 0x59, 0x2A};
+    static const int16_t s7w[3] = {0x1122, 0x3344, 0x5566};
+    uint8_t out[32];
+    for (int i = 0; i < 3; i++)
+        spec_fob_pack(s7w[i], i == 0, out + 2 * i);
+    assert_memory_equal(out, s7, sizeof s7);
+    /* POSITION/ANGLES, group mode, bird 2, 36 in: the words, then the bytes */
+    static const uint16_t words[6] = {0x238E, 0xEE39, 0x08E4, 0x4000, 0xE000, 0x1555};
+    const double t[3] = {10.0, -5.0, 2.5}, q[4] = {sqrt(0.5), 0, 0, -sqrt(0.5)};
+    struct skc_sample s = pose_sample(1, t, q);
+    s.form = SKC_ROT_MATRIX;
+    zyx(90, -45, 30, s.R);
+    int16_t w[12];
+    assert_int_equal(spec_fob_words(&s, SPEC_FOB_POS_ANGLES, 36, w), 6);
+    for (int i = 0; i < 6; i++)
+        assert_int_equal((uint16_t)w[i], words[i]);
+    assert_int_equal(spec_fob_record(&s, SPEC_FOB_POS_ANGLES, 36, 2, out, sizeof out), 13);
+    assert_memory_equal(out, ex_angles, sizeof ex_angles);
+    /* POSITION/QUATERNION, standalone: 1.11's q (0.7071, 0, 0, 0.7071) is M's, the
+    ** conjugate of the sensor-to-world q */
+    s = pose_sample(0, t, q);
+    assert_int_equal(spec_fob_record(&s, SPEC_FOB_POS_QUAT, 36, -1, out, sizeof out), 14);
+    assert_memory_equal(out, ex_quat, sizeof ex_quat);
+}
+
+static void test_spec_roundtrip(void **state)
+{
+    (void)state;
+    roundtrip_all(1);
 }
 
 /* ---- resynchronisation --------------------------------------------------------- */
@@ -658,6 +721,8 @@ int main(void)
         cmocka_unit_test(test_conventions_agree_with_manual),
         cmocka_unit_test(test_azimuth_90_matrix),
         cmocka_unit_test(test_roundtrip_all_formats_and_scales),
+        cmocka_unit_test(test_spec_encoder_examples),
+        cmocka_unit_test(test_spec_roundtrip),
         cmocka_unit_test(test_resync_garbage_prepended),
         cmocka_unit_test(test_resync_dropped_byte),
         cmocka_unit_test(test_resync_bit_flips),

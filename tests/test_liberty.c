@@ -3,15 +3,17 @@
 ** of protocols.md 3.2 (34 bytes, and its Patriot twin) decoded and encoded
 ** byte for byte, and the VRPN-style list's 41 bytes; the size field's
 ** tolerance; random poses with timestamps through the emulated tracker and
-** back; resynchronisation after garbage, a dropped byte, a flipped bit and a
-** cut stream; the start-up dialogue against the emulated tracker and its
-** failures.
+** back, and through the encoder written from the spec (wire_spec.h, which
+** reproduces the worked example); resynchronisation after garbage, a dropped
+** byte, a flipped bit and a cut stream; the start-up dialogue against the
+** emulated tracker and its failures.
 */
 #include "testutil.h"
 
 #define DRIVERTEST_SEED 0xD1B54A32D192ED03u
 #define DRIVERTEST_MAX_STEPS 100
 #include "drivertest.h"
+#include "wire_spec.h"
 
 #include <stdio.h>
 
@@ -134,26 +136,36 @@ static void test_size_field_tolerated(void **state)
 
 /* ---- round trips ----------------------------------------------------------------- */
 
-static void roundtrip(int euler, int metric)
+/* 300 random poses with timestamps through the emulated tracker's encoder (stations
+** 1..4), or (spec) through the one written from protocols.md (wire_spec.h, stations
+** 1..16, the host's list 2, 7 or 4, 8, 1), and back: to float32, the time to half a
+** millisecond. */
+static void roundtrip(int euler, int metric, int spec)
 {
     struct skc_driver_opts o = {.euler = euler, .metric = metric};
     struct skc_device d;
     struct skc_parser p;
     assert_int_equal(skc_device_init(&d, "liberty", &o), SKC_OK);
     assert_int_equal(skc_parser_init(&p, "liberty", &o), SKC_OK);
+    const unsigned list[4] = {2, euler ? 4u : 7u, 8, 1};
+    unsigned stations = spec ? SKC_LIBERTY_STATIONS : 4;
+    double unit = metric ? 0.01 : IN;
     for (int k = 0; k < 300; k++) {
         double t = 100.0 + k / 240.0;
-        struct skc_sample in = random_sample((unsigned)k % 4, t), out[1];
+        struct skc_sample in = random_sample((unsigned)k % stations, t), out[1];
         uint8_t buf[128];
-        size_t n = skc_device_encode(&d, &in, buf, sizeof buf);
+        size_t n = spec ? spec_liberty_frame(&in, "LY", 'C', list, 4, unit, buf, sizeof buf)
+                        : skc_device_encode(&d, &in, buf, sizeof buf);
         assert_int_equal(n, 8 + 12 + (euler ? 12 : 16) + 4 + 2);
         assert_int_equal(feed_all(&p, buf, n, out, 1), 1);
         assert_int_equal(out[0].sensor, in.sensor);
         assert_int_equal(out[0].form, euler ? SKC_ROT_MATRIX : SKC_ROT_QUAT);
         assert_near(out[0].time_s, t, 0.0005 + 1e-9);
-        for (int i = 0; i < 3; i++) /* float32: 2^-24 relative */
-            assert_near(out[0].t_m[i], in.t_m[i], 2e-7);
-        assert_true(rot_err(&out[0], &in) < (euler ? 1e-5 : 1e-6));
+        for (int i = 0; i < 3; i++)
+            assert_near(out[0].t_m[i], in.t_m[i], spec_f32_tol(in.t_m[i]));
+        double e = rot_err(&out[0], &in);
+        if (!(e < 1e-6))
+            fail_msg("euler %d metric %d spec %d: rotation off by %g", euler, metric, spec, e);
     }
     struct skc_driver_stats st;
     skc_parser_stats(&p, &st);
@@ -162,13 +174,57 @@ static void roundtrip(int euler, int metric)
     assert_int_equal(skc_liberty_size_mismatches(&p), 0);
 }
 
+/* Quaternion and Euler, inches and cm. */
+static void roundtrip_all(int spec)
+{
+    for (int euler = 0; euler < 2; euler++)
+        for (int metric = 0; metric < 2; metric++)
+            roundtrip(euler, metric, spec);
+}
+
 static void test_roundtrip(void **state)
 {
     (void)state;
-    roundtrip(0, 0);
-    roundtrip(0, 1);
-    roundtrip(1, 0);
-    roundtrip(1, 1);
+    roundtrip_all(0);
+}
+
+/* ---- the encoder written from the spec (wire_spec.h) ------------------------------ */
+
+/* It reproduces protocols.md 3.2's frame and its Patriot twin; VRPN's O1,2,7,8,0
+** frame is 41 bytes, size 33, and reads back through a parser told that list. */
+static void test_spec_encoder_examples(void **state)
+{
+    (void)state;
+    static const unsigned l241[3] = {2, 4, 1}, vrpn[4] = {2, 7, 8, 0};
+    struct skc_sample in = example_sample();
+    uint8_t out[64];
+    assert_int_equal(spec_liberty_frame(&in, "LY", 'C', l241, 3, IN, out, sizeof out), 34);
+    assert_memory_equal(out, ex_frame, sizeof ex_frame);
+    assert_int_equal(spec_liberty_frame(&in, "PA", 'C', l241, 3, IN, out, sizeof out), 34);
+    assert_memory_equal(out, "PA", 2);
+    assert_memory_equal(out + 2, ex_frame + 2, 32);
+
+    struct skc_sample r = random_sample(0, 12.345), got[1];
+    assert_int_equal(spec_liberty_frame(&r, "LY", 'P', vrpn, 4, IN, out, sizeof out), 41);
+    assert_int_equal(out[6], 33);
+    assert_int_equal(out[40], ' ');
+    struct skc_parser p;
+    static const unsigned char vl[4] = {2, 7, 8, 0};
+    assert_int_equal(skc_parser_init(&p, "liberty", NULL), SKC_OK);
+    assert_int_equal(skc_liberty_parser_set_list(&p, vl, 4), SKC_OK);
+    assert_int_equal(feed_all(&p, out, 41, got, 1), 1);
+    assert_int_equal(got[0].form, SKC_ROT_QUAT);
+    assert_near(got[0].time_s, 12.345, 0.0005 + 1e-9);
+    for (int i = 0; i < 3; i++)
+        assert_near(got[0].t_m[i], r.t_m[i], spec_f32_tol(r.t_m[i]));
+    assert_true(rot_err(&got[0], &r) < 1e-6);
+    assert_int_equal(skc_liberty_size_mismatches(&p), 0);
+}
+
+static void test_spec_roundtrip(void **state)
+{
+    (void)state;
+    roundtrip_all(1);
 }
 
 /* Q0 zeroes the timestamp: the next sample's time becomes 0. */
@@ -380,6 +436,8 @@ int main(void)
         cmocka_unit_test(test_vrpn_list),
         cmocka_unit_test(test_size_field_tolerated),
         cmocka_unit_test(test_roundtrip),
+        cmocka_unit_test(test_spec_encoder_examples),
+        cmocka_unit_test(test_spec_roundtrip),
         cmocka_unit_test(test_timestamp_zero),
         cmocka_unit_test(test_resync_garbage),
         cmocka_unit_test(test_resync_dropped_byte),
