@@ -345,17 +345,28 @@ _Static_assert(sizeof(struct host) <= SKC_DRIVER_STATE_MAX, "fob host state too 
 /* The first error wins (wire.h). */
 #define set_error(h, ...) skc_wire_error((h)->err, sizeof (h)->err, __VA_ARGS__)
 
-/* Sensors 0..n-1 at addresses 1..n (what a capture replay without start-up
-** assumes). */
+/* Sensors 0..n-1 at the addresses opts.fob_address gives, or 1..n (what a
+** capture replay without start-up assumes when its .meta has none). */
 static void map_plain(struct host *h, unsigned n)
 {
     memset(h->sensor_of, 0, sizeof h->sensor_of);
-    for (unsigned a = 1; a <= n; a++) {
-        h->sensor_of[a] = (uint8_t)a;
-        h->addr_of[a - 1] = (uint8_t)a;
+    unsigned given = 0, top = 0;
+    for (unsigned i = 0; i < SKC_MAX_SENSORS; i++)
+        given |= h->opts.fob_address[i];
+    for (unsigned i = 0; i < n; i++) {
+        unsigned a = given ? h->opts.fob_address[i] : i + 1;
+        if (a < 1 || a > SKC_FOB_MAX_ADDR || h->sensor_of[a]) {
+            set_error(h, "fob: sensor %u's FBB address %u: each sensor needs its own, 1 to %d",
+                      i + 1, a, SKC_FOB_MAX_ADDR);
+            for (a = 1; h->sensor_of[a]; a++) /* the first free one: the map stays whole */
+                ;
+        }
+        h->sensor_of[a] = (uint8_t)(i + 1);
+        h->addr_of[i] = (uint8_t)a;
+        top = a > top ? a : top;
     }
     h->n_sensors = (uint8_t)n;
-    h->n_addr = (uint8_t)n;
+    h->n_addr = (uint8_t)top;
 }
 
 static void host_init(void *st, const struct skc_driver_opts *opts)
@@ -729,6 +740,16 @@ double skc_fob_parser_scale_in(const struct skc_parser *p, unsigned sensor)
     return scales_in[h->scale[h->addr_of[sensor]]];
 }
 
+void skc_fob_parser_addresses(const struct skc_parser *p, uint8_t out[SKC_MAX_SENSORS])
+{
+    memset(out, 0, SKC_MAX_SENSORS);
+    if (!p || p->drv != &skc_driver_fob)
+        return;
+    const struct host *h = (const void *)p->st.bytes;
+    for (unsigned i = 0; i < h->n_sensors && i < SKC_MAX_SENSORS; i++)
+        out[i] = h->addr_of[i];
+}
+
 /* ---- device side (the rig's emulated flock) ---------------------------------- */
 
 struct unit {
@@ -774,10 +795,29 @@ static void dev_init(void *st, const struct skc_driver_opts *opts)
     int sc = scale_code_of(o.scale_in);
     if (sc < 0)
         sc = 0;
-    unsigned units = n + (sc == 2); /* 144 in: an ERC after the birds */
-    if (units > SKC_FOB_MAX_ADDR) {
-        units = SKC_FOB_MAX_ADDR;
-        n = units - (sc == 2);
+    /* The birds at 1..n, or where opts.fob_address puts them; with 144 in an
+    ** ERC at the first address left (after the birds unless one is free). A
+    ** unit without a bird is an ERC, so leave no other gaps. */
+    unsigned given = 0, units = 0;
+    for (unsigned i = 0; i < SKC_MAX_SENSORS; i++)
+        given |= o.fob_address[i];
+    uint8_t bird_at[SKC_FOB_MAX_ADDR + 2] = {0};
+    if (n > SKC_FOB_MAX_ADDR - (sc == 2))
+        n = SKC_FOB_MAX_ADDR - (sc == 2);
+    for (unsigned i = 0; i < n; i++) {
+        unsigned a = given ? o.fob_address[i] : i + 1;
+        if (a < 1 || a > SKC_FOB_MAX_ADDR - (sc == 2) || bird_at[a])
+            for (a = 1; bird_at[a]; a++) /* a bad layout: the first address free */
+                ;
+        bird_at[a] = 1;
+        d->addr_of[i] = (uint8_t)a;
+        units = a > units ? a : units;
+    }
+    if (sc == 2) {
+        unsigned erc = 1;
+        while (bird_at[erc])
+            erc++;
+        units = erc > units ? erc : units;
     }
     d->n_units = (uint8_t)units;
     d->n_sensors = (uint8_t)n;
@@ -791,14 +831,12 @@ static void dev_init(void *st, const struct skc_driver_opts *opts)
     const uint8_t *hemi = hemispheres[(unsigned)o.hemisphere < N_HEMIS ? o.hemisphere : 0];
     for (unsigned a = 1; a <= units; a++) {
         struct unit *u = &d->unit[a];
-        u->receiver = a <= n;
+        u->receiver = bird_at[a];
         u->running = d->standalone;
         u->format = (uint8_t)fmt;
         u->scale = (uint8_t)sc;
         u->hemi[0] = hemi[0];
         u->hemi[1] = hemi[1];
-        if (a <= n)
-            d->addr_of[a - 1] = (uint8_t)a;
     }
 }
 

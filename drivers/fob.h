@@ -28,6 +28,12 @@ int skc_fob_error_fatal(unsigned code);
 ** when sensor is not in use or p is not a FOB parser. */
 double skc_fob_parser_scale_in(const struct skc_parser *p, unsigned sensor);
 
+/* Each sensor's FBB address (what start-up found, or opts.fob_address) into
+** out[sensor], 0 past the sensors in use; all 0 when p is not a FOB parser.
+** A capture's .meta keeps them (fob_addresses), so that a replay maps
+** records to the same sensors. */
+void skc_fob_parser_addresses(const struct skc_parser *p, uint8_t out[SKC_MAX_SENSORS]);
+
 /* Emulated flock, for tests of the failure paths: the bird at FBB address
 ** addr has its FLY/STANDBY switch at STANDBY (accessible, never running);
 ** the master bird's error code (EXAMINE VALUE 10) is code. No effect on a

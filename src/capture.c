@@ -10,6 +10,11 @@ skc_status skc_capture_meta_write(FILE *f, const struct skc_capture_meta *m)
     fprintf(f, "# skelcal capture v1: the tracker's bytes as read from the port\n");
     fprintf(f, "tracker=%s\nsensors=%s\nscale_in=%g\nrate_hz=%g\nstarted=%s\nport=%s\n",
             m->tracker, m->sensors, m->scale_in, m->rate_hz, m->started, m->port);
+    int n = 0;
+    while (n < SKC_MAX_SENSORS && m->fob_address[n])
+        n++;
+    for (int i = 0; i < n; i++)
+        fprintf(f, "%s%u%s", i ? "," : "fob_addresses=", m->fob_address[i], i + 1 < n ? "" : "\n");
     return ferror(f) ? SKC_ERR_IO : SKC_OK;
 }
 
@@ -30,6 +35,25 @@ static int number(const char *s, size_t n, double *out)
     buf[n] = '\0';
     *out = strtod(buf, &end);
     return *end == '\0' && isfinite(*out) && *out >= 0.0;
+}
+
+/* "2,3,4": numbers 1..255, at most SKC_MAX_SENSORS, none 0. */
+static int addresses(const char *s, size_t n, uint8_t *out)
+{
+    int k = 0;
+    size_t i = 0;
+    while (i < n) {
+        unsigned v = 0;
+        size_t start = i;
+        while (i < n && s[i] >= '0' && s[i] <= '9' && v <= 255)
+            v = v * 10u + (unsigned)(s[i++] - '0');
+        if (i == start || v < 1 || v > 255 || k >= SKC_MAX_SENSORS || (i < n && s[i] != ','))
+            return 0;
+        out[k++] = (uint8_t)v;
+        if (i < n && ++i == n)
+            return 0; /* a trailing comma */
+    }
+    return k > 0;
 }
 
 skc_status skc_capture_meta_parse(const char *text, size_t len, struct skc_capture_meta *m)
@@ -65,6 +89,10 @@ skc_status skc_capture_meta_parse(const char *text, size_t len, struct skc_captu
                 return SKC_ERR_PROTO;
         } else if (kl == 7 && !memcmp(line, "rate_hz", 7)) {
             if (!number(v, vl, &m->rate_hz))
+                return SKC_ERR_PROTO;
+        } else if (kl == 13 && !memcmp(line, "fob_addresses", 13)) {
+            memset(m->fob_address, 0, sizeof m->fob_address);
+            if (!addresses(v, vl, m->fob_address))
                 return SKC_ERR_PROTO;
         }
     }

@@ -31,6 +31,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "fob.h" /* the flock's addresses, kept in a capture's .meta */
 #include "replay.h"
 #include "skelcal/calib.h"
 #include "skelcal/capture.h"
@@ -321,6 +322,7 @@ static int write_capture_meta(void)
     snprintf(m.sensors, sizeof m.sensors, "%s", d.o.sensors ? d.o.sensors : "");
     m.scale_in = ds.scale_in > 0 ? ds.scale_in : d.o.scale;
     m.rate_hz = stream.rate_hz;
+    skc_fob_parser_addresses(&stream.parser, m.fob_address);
     snprintf(m.started, sizeof m.started, "%s", d.started);
     snprintf(m.port, sizeof m.port, "%s", d.o.port);
     FILE *f = fopen(path, "w");
@@ -605,6 +607,7 @@ static int write_outputs(const char *argv0)
     struct skc_driver_opts dopt = stream.opts;
     if (ds.scale_in > 0)
         dopt.scale_in = ds.scale_in;
+    skc_fob_parser_addresses(&stream.parser, dopt.fob_address); /* as start-up found them */
     char err[256];
     int rc = skc_replay(d.o.capture, d.o.tracker, &dopt, names, n > 0 ? n : 0, stream.rate_hz,
                         &cal, &ro, err, sizeof err);

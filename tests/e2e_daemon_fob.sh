@@ -53,3 +53,32 @@ sed -n '/^  "frames"/,$p' "$r" >"$tmp/live.part"
 sed -n '/^  "frames"/,$p' "$tmp/offline.json" >"$tmp/offline.part"
 diff "$tmp/live.part" "$tmp/offline.part" >"$tmp/diff.log" || fail "offline report differs from the live one"
 ok "capture byte for byte; offline re-processing = live"
+
+# An extended-range flock: the ERC at FBB address 1, the birds at 2-8 (144 in).
+# Start-up finds the layout; the capture's .meta keeps it, so offline
+# re-processing and a replay through the rig map every record to its body.
+start_rig "$tmp/tty2" --tracker fob --scale 144 --fob-addresses 2,3,4,5,6,7,8 --fast \
+    tests/data/real/ktk_walk.csv
+timeout 120 "$BIN/skelcald" --port "$tmp/tty2" --tracker fob --sensors "$sensors" \
+    --root pelvis --report "$tmp/erc.json" --capture "$tmp/erc.fob" --status "$tmp/erc.log" \
+    --exit-on-hangup --retries 2 || fail "skelcald (ERC flock) exit $?"
+wait "$rig_pid" || fail "the rig (ERC flock): the daemon did not read everything"
+grep -q '"scale_in": 144' "$tmp/erc.json" || grep -q 'scale_in=144' "$tmp/erc.fob.meta" ||
+    fail "ERC flock: not read as 144 in"
+grep -q '^fob_addresses=2,3,4,5,6,7,8$' "$tmp/erc.fob.meta" || fail "ERC flock: .meta addresses"
+[ "$(field summary joints_solved "$tmp/erc.log")" = 6/6 ] || fail "ERC flock: joints_solved"
+"$BIN/skelcal-solve" --quiet --root pelvis --report "$tmp/erc-offline.json" "$tmp/erc.fob" \
+    || fail "skelcal-solve on the ERC capture"
+sed -n '/^  "frames"/,$p' "$tmp/erc.json" >"$tmp/erc-live.part"
+sed -n '/^  "frames"/,$p' "$tmp/erc-offline.json" >"$tmp/erc-offline.part"
+diff "$tmp/erc-live.part" "$tmp/erc-offline.part" >/dev/null ||
+    fail "ERC flock: offline report differs from the live one"
+start_rig "$tmp/tty3" --tracker fob --fast --raw "$tmp/erc.fob"
+timeout 120 "$BIN/skelcald" --port "$tmp/tty3" --tracker fob --sensors "$sensors" \
+    --root pelvis --report "$tmp/erc-replay.json" --status "$tmp/erc-replay.log" \
+    --exit-on-hangup --retries 2 || fail "skelcald on the replayed ERC capture exit $?"
+wait "$rig_pid" || true
+sed -n '/^  "frames"/,$p' "$tmp/erc-replay.json" >"$tmp/erc-replay.part"
+diff "$tmp/erc-live.part" "$tmp/erc-replay.part" >/dev/null ||
+    fail "ERC flock: the capture replayed through the rig differs from live"
+ok "ERC at address 1, birds at 2-8: live = offline = replayed through the rig"

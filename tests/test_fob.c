@@ -350,6 +350,56 @@ static void test_spec_roundtrip(void **state)
     roundtrip_all(1);
 }
 
+/* A capture replayed without start-up: the flock's addresses from its .meta
+** (an ERC at 1, birds at 2, 3, 5); records of address 1 or 4 are nobody's. */
+static void test_replay_with_addresses(void **state)
+{
+    (void)state;
+    struct skc_driver_opts o = {.n_sensors = 3, .scale_in = 144, .fob_address = {2, 3, 5}};
+    struct skc_parser p;
+    assert_int_equal(skc_parser_init(&p, "fob", &o), SKC_OK);
+    assert_null(skc_parser_error(&p));
+    uint8_t addr[SKC_MAX_SENSORS];
+    skc_fob_parser_addresses(&p, addr);
+    assert_int_equal(addr[0], 2);
+    assert_int_equal(addr[2], 5);
+    assert_int_equal(addr[3], 0);
+    static const int at[5] = {2, 3, 5, 1, 4};
+    for (int k = 0; k < 5; k++) {
+        double t[3] = {10.0 * k, -5, 2}, q[4] = {1, 0, 0, 0};
+        struct skc_sample in = pose_sample(0, t, q), out[1] = {in};
+        uint8_t rec[32];
+        size_t n = spec_fob_record(&in, SPEC_FOB_POS_QUAT, 144.0, at[k], rec, sizeof rec);
+        assert_int_equal(n, 15);
+        size_t got = feed_all(&p, rec, n, out, 1);
+        assert_int_equal(got, k < 3 ? 1 : 0);
+        if (got) {
+            assert_int_equal(out[0].sensor, (unsigned)k);
+            assert_near(out[0].t_m[0], 10.0 * k * IN, 144.0 * IN / 32768 * 4);
+        }
+    }
+    /* two sensors at one address, or one past the flock's: refused, said */
+    struct skc_driver_opts bad = {.n_sensors = 2, .fob_address = {3, 3}};
+    assert_int_equal(skc_parser_init(&p, "fob", &bad), SKC_OK);
+    assert_non_null(skc_parser_error(&p));
+    assert_non_null(strstr(skc_parser_error(&p), "its own"));
+    bad.fob_address[1] = 31;
+    assert_int_equal(skc_parser_init(&p, "fob", &bad), SKC_OK);
+    assert_non_null(skc_parser_error(&p));
+    /* the emulated flock puts its birds there too, the ERC at the address left */
+    struct skc_device d;
+    assert_int_equal(skc_device_init(&d, "fob", &o), SKC_OK);
+    struct skc_parser h;
+    assert_int_equal(skc_parser_init(&h, "fob", NULL), SKC_OK);
+    assert_int_equal(run_dialogue(&h, &d, NULL, 0, NULL, NULL), SKC_STEP_STREAMING);
+    skc_fob_parser_addresses(&h, addr);
+    assert_memory_equal(addr, ((uint8_t[4]){2, 3, 5, 0}), 4);
+    struct skc_driver_stats st;
+    skc_parser_stats(&h, &st);
+    assert_int_equal(st.sensors, 3);
+    assert_near(st.scale_in, 144.0, 0);
+}
+
 /* ---- resynchronisation --------------------------------------------------------- */
 
 enum { NREC = 30, NBIRDS = 3 };
@@ -723,6 +773,7 @@ int main(void)
         cmocka_unit_test(test_roundtrip_all_formats_and_scales),
         cmocka_unit_test(test_spec_encoder_examples),
         cmocka_unit_test(test_spec_roundtrip),
+        cmocka_unit_test(test_replay_with_addresses),
         cmocka_unit_test(test_resync_garbage_prepended),
         cmocka_unit_test(test_resync_dropped_byte),
         cmocka_unit_test(test_resync_bit_flips),

@@ -50,8 +50,12 @@ static const char usage[] =
     "  --rate HZ       frames per second (default: the tracker's rate)\n"
     "  --fast          as fast as the reader takes them\n"
     "  --scale IN      Flock of Birds position scale 36, 72 or 144 (default 36)\n"
+    "  --fob-addresses A,B,...  the birds' FBB addresses, in sensor order (default\n"
+    "                  1..n; with --scale 144 the ERC takes the first one left,\n"
+    "                  e.g. 2,3,4 puts it at 1 as in a real extended-range flock)\n"
     "  --raw           INPUT is a raw capture: its bytes go out as they are; its\n"
-    "                  INPUT.meta (skelcald --capture) gives the sensors and scale\n"
+    "                  INPUT.meta (skelcald --capture) gives the sensors, scale\n"
+    "                  and FOB addresses\n"
     "  --baud N        raw captures: pace at N/10 bytes per second (default: the\n"
     "                  tracker's usual speed)\n"
     "  --faults SPEC   drop=P,flip=P,garbage=N@T,stall=S@T,hangup=S@T,mute=NAME@T,seed=N\n"
@@ -296,7 +300,7 @@ static void pump(double t_until)
 int main(int argc, char **argv)
 {
     const char *tracker = NULL, *rate_s = NULL, *scale_s = NULL, *faults = NULL, *link = NULL;
-    const char *input = NULL, *baud_s = NULL, *record_path = NULL;
+    const char *input = NULL, *baud_s = NULL, *record_path = NULL, *addr_s = NULL;
     int fast = 0, raw = 0, quiet = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -315,7 +319,8 @@ int main(int argc, char **argv)
                    skc_cli_opt(argc, argv, &i, "--faults", &faults) ||
                    skc_cli_opt(argc, argv, &i, "--baud", &baud_s) ||
                    skc_cli_opt(argc, argv, &i, "--record", &record_path) ||
-                   skc_cli_opt(argc, argv, &i, "--link", &link)) {
+                   skc_cli_opt(argc, argv, &i, "--link", &link) ||
+                   skc_cli_opt(argc, argv, &i, "--fob-addresses", &addr_s)) {
             continue;
         } else if (a[0] == '-' && a[1]) {
             return skc_cli_usage("skelcal-rig", usage, "unknown option %s", a);
@@ -440,9 +445,26 @@ int main(int argc, char **argv)
             dopts.n_sensors = n > 0 ? (unsigned)n : 0;
             if (!scale_s && m.scale_in > 0)
                 scale = m.scale_in;
+            if (!addr_s)
+                memcpy(dopts.fob_address, m.fob_address, sizeof dopts.fob_address);
         }
     }
     dopts.scale_in = scale;
+    if (addr_s) {
+        const char *list[SKC_MAX_SENSORS];
+        static char buf[256];
+        int n = skc_cli_split(addr_s, buf, sizeof buf, list, SKC_MAX_SENSORS);
+        for (int k = 0; k < n; k++) {
+            double a;
+            if (!skc_cli_number(list[k], &a) || a < 1 || a > 30 || a != floor(a))
+                n = -1;
+            else
+                dopts.fob_address[k] = (uint8_t)a;
+        }
+        if (n <= 0)
+            return skc_cli_usage("skelcal-rig", usage, "--fob-addresses %s: numbers 1 to 30",
+                                 addr_s);
+    }
     int mute_sensor = -1;
     if (fl.mute[0]) {
         for (int k = 0; !raw && k < csv.n_names; k++)

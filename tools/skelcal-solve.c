@@ -149,6 +149,7 @@ int main(int argc, char **argv)
         return skc_cli_usage("skelcal-solve", usage, "--sensors: too many or too long names");
     struct skc_driver_opts opts = {0};
     opts.scale_in = scale;
+    memcpy(opts.fob_address, cap.fob_address, sizeof opts.fob_address); /* 0s without .meta */
     skc_status st = skc_stream_init(&stream, &cal, format, &opts, names, n_names, rate);
     if (st != SKC_OK)
         return skc_cli_usage("skelcal-solve", usage, "--format %s: %s", format,

@@ -12,13 +12,17 @@
 **   rate_hz=100
 **   started=2026-12-14T10:00:00Z
 **   port=/dev/ttyUSB0
+**   fob_addresses=2,3,4     (FOB only: each sensor's FBB address, in sensor
+**                            order; an ERC at 1 moves the birds up)
 */
 #ifndef SKELCAL_CAPTURE_H
 #define SKELCAL_CAPTURE_H
 
 #include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 
+#include "skelcal/config.h"
 #include "skelcal/error.h"
 
 struct skc_capture_meta {
@@ -28,6 +32,8 @@ struct skc_capture_meta {
     double rate_hz;      /* frames per second (0 = unknown) */
     char started[32];
     char port[256];
+    uint8_t fob_address[SKC_MAX_SENSORS]; /* FOB: each sensor's FBB address as
+                         ** start-up found it; all 0 = none written (1..n) */
 };
 
 /* Write m as OUT.meta text. SKC_ERR_IO if the stream failed. */

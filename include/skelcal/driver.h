@@ -55,6 +55,9 @@ struct skc_driver_opts {
                            ** Liberty item 4 (overrides matrix) */
     int metric;            /* Fastrak, Liberty: 1 = centimetres, 0 = inches */
     enum skc_hemisphere hemisphere;
+    uint8_t fob_address[SKC_MAX_SENSORS]; /* FOB without start-up (a capture
+                           ** replayed): the FBB address of sensor i; all 0 =
+                           ** addresses 1..n. Start-up learns the flock's own. */
 };
 
 /* What one fed byte completed. */

@@ -11,12 +11,15 @@
 **           bits 5-7 opts.hemisphere (7: an unknown one, an error)
 **   byte 1  bits 0-4 opts.n_sensors 0..31 (31: too many, an error)
 **           bit  5   opts.scale_in = 50 (not a FOB scale, an error)
-**   [dialogue replies]
+**           bit  6   opts.fob_address given: one byte a sensor follows (a
+**                    replay's layout; 0, past 30 or twice is an error)
+**   [addresses] [dialogue replies]
 **   the rest: the tracker's byte stream, fed one byte at a time.
 ** Checks: the counters (fuzz_common.h), every sample finite with a sensor
 ** index below stats.sensors, positions within the full scale the parser
 ** decodes that sensor with, quaternion components and matrix elements
-** within [-1, 1], an ANGLES record's matrix a rotation.
+** within [-1, 1], an ANGLES record's matrix a rotation; the sensors'
+** addresses distinct, 1..30, the ones given when they were valid.
 */
 #include "fuzz_common.h"
 
@@ -61,6 +64,23 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         o.scale_in = 50.0;
     int bad_opts = o.n_sensors > SKC_FOB_MAX_ADDR || o.scale_in == 50.0 ||
                    (unsigned)o.hemisphere > SKC_HEMI_NEG_Z;
+    unsigned na = o.n_sensors ? o.n_sensors : 1;
+    if (na > SKC_FOB_MAX_ADDR)
+        na = SKC_FOB_MAX_ADDR;
+    int given = 0;
+    if (b1 & 0x40) {
+        uint8_t seen[256] = {0};
+        for (unsigned i = 0; i < na; i++) {
+            uint8_t a = fz_u8(&z);
+            o.fob_address[i] = a;
+            given |= a != 0;
+        }
+        for (unsigned i = 0; given && i < na; i++) {
+            uint8_t a = o.fob_address[i];
+            bad_opts |= a < 1 || a > SKC_FOB_MAX_ADDR || seen[a];
+            seen[a] = 1;
+        }
+    }
 
     struct skc_parser p;
     FZ_CHECK(skc_parser_init(&p, "fob", &o) == SKC_OK);
@@ -77,6 +97,17 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     struct skc_driver_stats st;
     skc_parser_stats(&p, &st);
     FZ_CHECK(st.sensors >= 1 && st.sensors <= SKC_FOB_MAX_ADDR);
+    uint8_t addr[SKC_MAX_SENSORS], used[SKC_FOB_MAX_ADDR + 1] = {0};
+    skc_fob_parser_addresses(&p, addr);
+    for (unsigned i = 0; i < SKC_MAX_SENSORS; i++) {
+        FZ_CHECK((addr[i] != 0) == (i < st.sensors));
+        if (!addr[i])
+            continue;
+        FZ_CHECK(addr[i] <= SKC_FOB_MAX_ADDR && !used[addr[i]]);
+        used[addr[i]] = 1;
+        if (given && !bad_opts && !(b0 & 0x10))
+            FZ_CHECK(addr[i] == o.fob_address[i]);
+    }
     FZ_CHECK(st.scale_in == 36.0 || st.scale_in == 72.0 || st.scale_in == 144.0);
     FZ_CHECK(skc_fob_parser_scale_in(&p, st.sensors) == 0.0);
     static const size_t words[3] = {7, 12, 6};

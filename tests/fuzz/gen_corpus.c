@@ -645,6 +645,14 @@ static void regressions(void)
                                   "  begin\n    root a\n  end\n";
     text_seed("asf", "regress_two_dof_lines", NULL, 0, two_dof, sizeof two_dof - 1);
 
+    /* drivers/fob.c map_plain: a bad replay address fell back to i + 1, which
+    ** another sensor could hold: two sensors at one address */
+    static const uint8_t fob_addr[] = {0x40, 0xff, 0x24, 0x49, 0x1b, 0x53, 0x01, 0x7b, 0x7c};
+    static struct buf fb;
+    fb.n = 0;
+    put(&fb, fob_addr, sizeof fob_addr);
+    save("fob", "regress_address_fallback", &fb);
+
     /* tools/sim_bvh.c skc_sim_bvh_load: "Frames: 99999999" in a 100-byte file
     ** allocated 3.2 GB before finding the file short */
     static const char big[] = "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\n}\n"
