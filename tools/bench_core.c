@@ -5,23 +5,16 @@
 ** Numbers are printed, not asserted: timing belongs here, not in the tests.
 */
 #define _POSIX_C_SOURCE 200809L
-#include <lapacke.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
+#include "measure.h"
+#include "peer.h"
 #include "skelcal/calib.h"
 #include "skelcal/joint.h"
 #include "skelcal/pair.h"
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static uint64_t rng = 88172645463325252ull;
 static double uniform(void)
@@ -56,10 +49,10 @@ static double bench_pair_update(void)
     struct skc_pair pr[4];
     for (int i = 0; i < 4; i++)
         skc_pair_reset(&pr[i]);
-    double t0 = now_s();
+    double t0 = skc_measure_now_s();
     for (int k = 0; k < N; k++)
         skc_pair_add(&pr[k & 3], &side[k & (SIDES - 1)], &side[(k * 7 + 3) & (SIDES - 1)]);
-    double dt = now_s() - t0;
+    double dt = skc_measure_now_s() - t0;
     volatile double sink = pr[0].A[3] + pr[1].b[2] + pr[2].dd + pr[3].A[20];
     (void)sink;
     return dt / N * 1e9;
@@ -97,37 +90,15 @@ static void stream_solve(int nf, const struct skc_pose *ch, const struct skc_pos
         exit(1);
 }
 
-/* The paper's way: stack Q (3n x 6) and d, SVD, pseudo-inverse. Q is stacked
-** column-major, LAPACK's own order: row-major input makes LAPACKE transpose
-** 30000 x 6 first, which would handicap the peer. */
+/* The paper's way (tools/peer.h). */
 static void batch_solve(int nf, const struct skc_pose *ch, const struct skc_pose *par, double *Q,
                         double *d, double *U, double x[6])
 {
-    int rows = 3 * nf;
+    size_t rows = 3 * (size_t)nf;
     for (int k = 0; k < nf; k++)
-        for (int i = 0; i < 3; i++) {
-            int r = 3 * k + i;
-            for (int j = 0; j < 3; j++) {
-                Q[(size_t)j * (size_t)rows + (size_t)r] = ch[k].R[3 * i + j];
-                Q[(size_t)(3 + j) * (size_t)rows + (size_t)r] = -par[k].R[3 * i + j];
-            }
-            d[r] = par[k].t[i] - ch[k].t[i];
-        }
-    double s[6], VT[36], superb[5];
-    if (LAPACKE_dgesvd(LAPACK_COL_MAJOR, 'S', 'A', rows, 6, Q, rows, s, U, rows, VT, 6, superb) !=
-        0)
+        skc_peer_rows(Q, d, rows, 3 * (size_t)k, ch[k].R, ch[k].t, par[k].R, par[k].t);
+    if (skc_peer_solve(Q, d, U, rows, x) != 0)
         exit(1);
-    for (int i = 0; i < 6; i++)
-        x[i] = 0.0;
-    for (int k = 0; k < 6; k++) {
-        if (s[k] <= 1e-7 * s[0])
-            continue;
-        double ud = 0.0;
-        for (int r = 0; r < rows; r++)
-            ud += U[(size_t)k * (size_t)rows + (size_t)r] * d[r];
-        for (int i = 0; i < 6; i++)
-            x[i] += ud / s[k] * VT[6 * i + k];
-    }
 }
 
 int main(void)
@@ -145,13 +116,13 @@ int main(void)
     struct skc_joint j;
     stream_solve(2000, ch, par, &p, &j);
     enum { SOLVES = 200000 };
-    double t0 = now_s();
+    double t0 = skc_measure_now_s();
     for (int k = 0; k < SOLVES; k++) {
         p.dd += 1e-12; /* defeat hoisting */
         if (skc_joint_solve(&p, &j) != SKC_OK)
             return 1;
     }
-    double us_solve = (now_s() - t0) / SOLVES * 1e6;
+    double us_solve = (skc_measure_now_s() - t0) / SOLVES * 1e6;
     printf("%-44s %9.2f us %14s\n", "joint solve (Jacobi 6x6, type, sigma)", us_solve, "<= 2 us");
 
     /* all pairs of 32 sensors + MST */
@@ -185,16 +156,16 @@ int main(void)
             return 1;
     }
     enum { FULL = 200 };
-    t0 = now_s();
+    t0 = skc_measure_now_s();
     for (int k = 0; k < FULL; k++)
         if (skc_calib_solve(&cal) != SKC_OK)
             return 1;
-    double ms_all = (now_s() - t0) / FULL * 1e3;
+    double ms_all = (skc_measure_now_s() - t0) / FULL * 1e3;
     char label[64];
     snprintf(label, sizeof label, "all %d pairs solved + MST, %d sensors", m * (m - 1) / 2, m);
     printf("%-44s %9.3f ms %14s\n", label, ms_all, "<= 1.5 ms");
     /* per frame: validation + all-pairs accumulation */
-    t0 = now_s();
+    t0 = skc_measure_now_s();
     enum { FR = 2000 };
     for (int k = 0; k < FR; k++) {
         f.time_s = (600 + k) / 120.0;
@@ -203,7 +174,7 @@ int main(void)
         if (skc_calib_add_frame(&cal, &f) != SKC_OK)
             return 1;
     }
-    double us_frame = (now_s() - t0) / FR * 1e6;
+    double us_frame = (skc_measure_now_s() - t0) / FR * 1e6;
     snprintf(label, sizeof label, "frame in (validate %d + %d pair updates)", m, m * (m - 1) / 2);
     printf("%-44s %9.2f us %14s\n", label, us_frame, "");
 
@@ -211,12 +182,12 @@ int main(void)
     static double Q[3 * NF * 6], d[3 * NF], U[3 * NF * 6];
     double x[6], t_stream = 1e9, t_batch = 1e9;
     for (int rep = 0; rep < 5; rep++) {
-        t0 = now_s();
+        t0 = skc_measure_now_s();
         stream_solve(NF, ch, par, &p, &j);
-        t_stream = fmin(t_stream, now_s() - t0);
-        t0 = now_s();
+        t_stream = fmin(t_stream, skc_measure_now_s() - t0);
+        t0 = skc_measure_now_s();
         batch_solve(NF, ch, par, Q, d, U, x);
-        t_batch = fmin(t_batch, now_s() - t0);
+        t_batch = fmin(t_batch, skc_measure_now_s() - t0);
     }
     double diff = 0.0;
     for (int i = 0; i < 3; i++)

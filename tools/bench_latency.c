@@ -69,12 +69,12 @@
 #include <sys/ioctl.h>
 #include <sys/prctl.h>
 #include <sys/stat.h>
-#include <sys/syscall.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
+#include "measure.h"
 #include "cli.h"
 #include "sim_gen.h"
 #include "skelcal/driver.h"
@@ -84,13 +84,6 @@
 #define STREAM_S 20
 #define NFR (STREAM_S * 240) /* frames: STREAM_S at RATE_HZ */
 #define MAX_LINES 4096
-
-static double mono_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static void die(const char *what)
 {
@@ -178,39 +171,6 @@ static void spawn(const char *prog)
 
 static int io_fd = -1, sc_fd = -1, cap_fd = -1;
 
-static long long proc_rchar(void)
-{
-    char buf[512];
-    ssize_t n = pread(io_fd, buf, sizeof buf - 1, 0);
-    if (n <= 0)
-        return -1;
-    buf[n] = '\0';
-    const char *p = strstr(buf, "rchar:");
-    return p ? atoll(p + 6) : -1;
-}
-
-/* 1 when the daemon sleeps in poll() (or ppoll), 0 otherwise. */
-static int proc_in_poll(void)
-{
-    char buf[256];
-    ssize_t n = pread(sc_fd, buf, sizeof buf - 1, 0);
-    if (n <= 0)
-        return 0;
-    buf[n] = '\0';
-    if (buf[0] < '0' || buf[0] > '9')
-        return 0; /* "running" */
-    long nr = strtol(buf, NULL, 10);
-#ifdef SYS_poll
-    if (nr == SYS_poll)
-        return 1;
-#endif
-#ifdef SYS_ppoll
-    if (nr == SYS_ppoll)
-        return 1;
-#endif
-    return 0;
-}
-
 static long long capture_size(void)
 {
     if (cap_fd < 0)
@@ -262,24 +222,24 @@ static int frame_of_byte(uint64_t b)
 ** that saw it. */
 static void observe(void)
 {
-    double t0 = mono_s();
+    double t0 = skc_measure_now_s();
     if (last_look > 0.0) {
         look_gap += t0 - last_look;
         look_gaps++;
     }
     if (n_read < written) {
-        long long r = proc_rchar();
+        long long r = skc_measure_rchar(io_fd);
         while (r >= 0 && n_read < written && (uint64_t)(r - rchar_base) >= cum[n_read])
             t_read[n_read++] = t0;
     }
     if (n_acc < n_read) {
-        double t1 = mono_s();
-        if (proc_in_poll())
+        double t1 = skc_measure_now_s();
+        if (skc_measure_in_poll(sc_fd))
             while (n_acc < n_read)
                 t_acc[n_acc++] = t1;
     }
     if (capture[0]) {
-        double t2 = mono_s();
+        double t2 = skc_measure_now_s();
         long long sz = capture_size();
         if (sz > cap_last) {
             /* the flush to sz was made by the read holding byte sz (see the top) */
@@ -291,7 +251,7 @@ static void observe(void)
             cap_last = sz;
         }
     }
-    double t3 = mono_s();
+    double t3 = skc_measure_now_s();
     checks++;
     check_time += t3 - t0;
     last_look = n_acc < written ? t0 : 0.0; /* start to start */
@@ -320,7 +280,7 @@ static int read_status(void)
 {
     for (;;) {
         ssize_t n = read(status_fd, lbuf + llen, sizeof lbuf - 1 - llen);
-        double now = mono_s();
+        double now = skc_measure_now_s();
         if (n == 0)
             return 0;
         if (n < 0)
@@ -366,7 +326,7 @@ static void flush_out(void)
     }
     /* a frame's last byte is out: its time (the pty was full when it was sent) */
     if (stamped < written) {
-        double now = mono_s();
+        double now = skc_measure_now_s();
         while (stamped < written && cum[stamped] <= stream_sent)
             t_last[stamped++] = now;
     }
@@ -395,7 +355,7 @@ static void serve_host(void)
             queue(reply, rl);
         if (ev == SKC_DEV_STREAM_ON && !streaming) {
             streaming = 1;
-            rchar_base = proc_rchar(); /* the start-up's reads are all done */
+            rchar_base = skc_measure_rchar(io_fd); /* the start-up's reads are all done */
         } else if (ev == SKC_DEV_POINT && !streaming) {
             /* a single record set before the stream (the host stopping any
             ** old stream): frame 0, not counted; the host flushes it */
@@ -509,16 +469,16 @@ static void run_stream(int with_daemon, int nframes)
     checks = look_gaps = 0;
     check_time = look_gap = last_look = 0.0;
     cap_last = 0;
-    double t_start = mono_s(), t0_stream = 0.0;
+    double t_start = skc_measure_now_s(), t0_stream = 0.0;
     int eof = !with_daemon;
     if (!with_daemon) {
-        while (!proc_in_poll() && mono_s() - t_start < 5.0)
+        while (!skc_measure_in_poll(sc_fd) && skc_measure_now_s() - t_start < 5.0)
             usleep(1000);
-        rchar_base = proc_rchar();
+        rchar_base = skc_measure_rchar(io_fd);
         streaming = 1;
     }
     for (;;) {
-        double now = mono_s();
+        double now = skc_measure_now_s();
         if (!streaming && now - t_start > 20.0) {
             printf("bench_latency: the daemon did not start the stream within 20 s\n");
             break;
@@ -549,7 +509,7 @@ static void run_stream(int with_daemon, int nframes)
             flush_out();
         if (streaming && n_acc < written)
             observe();
-        double late = mono_s() - t0_stream - nframes / RATE_HZ;
+        double late = skc_measure_now_s() - t0_stream - nframes / RATE_HZ;
         if (written == nframes && (n_acc == nframes || late > 5.0))
             break;
         if (with_daemon && eof)
@@ -559,8 +519,8 @@ static void run_stream(int with_daemon, int nframes)
     ** lines and exits) */
     close(master);
     close(slave);
-    double give_up = mono_s() + 15.0;
-    while (!eof && mono_s() < give_up) {
+    double give_up = skc_measure_now_s() + 15.0;
+    while (!eof && skc_measure_now_s() < give_up) {
         struct pollfd pf = {status_fd, POLLIN, 0};
         if (poll(&pf, 1, 100) > 0)
             eof = !read_status();
@@ -604,14 +564,8 @@ int main(int argc, char **argv)
     int nb_rd, nb_ac, nb_tu;
     double b_gap;
 
-    char load[64] = "?";
-    FILE *lf = fopen("/proc/loadavg", "r");
-    if (lf) {
-        if (!fgets(load, sizeof load, lf))
-            load[0] = '\0';
-        load[strcspn(load, "\n")] = '\0';
-        fclose(lf);
-    }
+    char load[64];
+    skc_measure_load(load, sizeof load);
     printf("skelcald latency: a Polhemus Liberty emulated on a pty, %d stations at %.0f Hz,\n"
            "one frame per write, %d s of stream; the daemon's status lines on a pipe\n"
            "load average at the start: %s\n\n",

@@ -27,13 +27,13 @@
 ** Numbers are printed, not asserted.
 */
 #define _POSIX_C_SOURCE 200809L
-#include <lapacke.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
+#include "measure.h"
+#include "peer.h"
 #include "skelcal/calib.h"
 #include "skelcal/pose.h"
 
@@ -46,20 +46,6 @@
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
 #endif
-
-static double mono_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static double cpu_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static uint64_t rng = 0x9e3779b97f4a7c15ull;
 static double uniform(void)
@@ -79,14 +65,8 @@ static double gauss(void)
 /* The machine's load, for the record: timings on a shared machine vary. */
 static void print_load(void)
 {
-    char load[64] = "?";
-    FILE *f = fopen("/proc/loadavg", "r");
-    if (f) {
-        if (!fgets(load, sizeof load, f))
-            load[0] = '\0';
-        load[strcspn(load, "\n")] = '\0';
-        fclose(f);
-    }
+    char load[64];
+    skc_measure_load(load, sizeof load);
     printf("load average at the start: %s\n", load);
 }
 
@@ -228,7 +208,7 @@ struct run {
 static int stream(uint64_t from, uint64_t to, struct run *r)
 {
     memset(r, 0, sizeof *r);
-    double c0 = cpu_s(), w0 = mono_s();
+    double c0 = skc_measure_cpu_s(), w0 = skc_measure_now_s();
     for (uint64_t k = from; k < to; k++) {
         struct skc_frame *f = &cycle[k % CYCLE];
         double t = (double)k / RATE;
@@ -238,17 +218,17 @@ static int stream(uint64_t from, uint64_t to, struct run *r)
         if (skc_calib_add_frame(&cal, f) != SKC_OK)
             return -1;
         if (k % RATE == RATE - 1) {
-            double s0 = cpu_s();
+            double s0 = skc_measure_cpu_s();
             if (skc_calib_solve(&cal) != SKC_OK)
                 return -1;
-            double ds = cpu_s() - s0;
+            double ds = skc_measure_cpu_s() - s0;
             r->solve_cpu += ds;
             r->solve_max = fmax(r->solve_max, ds);
             r->solves++;
         }
     }
-    r->wall = mono_s() - w0;
-    r->frame_cpu = cpu_s() - c0 - r->solve_cpu;
+    r->wall = skc_measure_now_s() - w0;
+    r->frame_cpu = skc_measure_cpu_s() - c0 - r->solve_cpu;
     r->frames = to - from;
     return 0;
 }
@@ -265,28 +245,11 @@ static double batch_pair(int a, int b, size_t nf)
         double Ra[9], Rb[9];
         skc_quat_to_matrix(f->sample[a].q, Ra);
         skc_quat_to_matrix(f->sample[b].q, Rb);
-        for (int i = 0; i < 3; i++) {
-            size_t r = 3 * k + (size_t)i;
-            for (int j = 0; j < 3; j++) {
-                Q[(size_t)j * rows + r] = Ra[3 * i + j];
-                Q[(size_t)(3 + j) * rows + r] = -Rb[3 * i + j];
-            }
-            dv[r] = f->sample[b].t_m[i] - f->sample[a].t_m[i];
-        }
+        skc_peer_rows(Q, dv, rows, 3 * k, Ra, f->sample[a].t_m, Rb, f->sample[b].t_m);
     }
-    double s[6], VT[36], superb[5], x[6] = {0};
-    lapack_int lr = (lapack_int)rows;
-    if (LAPACKE_dgesvd(LAPACK_COL_MAJOR, 'S', 'A', lr, 6, Q, lr, s, U, lr, VT, 6, superb) != 0)
+    double x[6];
+    if (skc_peer_solve(Q, dv, U, rows, x) != 0)
         return (double)NAN;
-    for (int k = 0; k < 6; k++) {
-        if (s[k] <= 1e-7 * s[0])
-            continue;
-        double ud = 0.0;
-        for (size_t q = 0; q < rows; q++)
-            ud += U[(size_t)k * rows + q] * dv[q];
-        for (int i = 0; i < 6; i++)
-            x[i] += ud / s[k] * VT[k + 6 * i];
-    }
     /* the residual, as the tree needs it */
     double sse = 0.0;
     for (size_t k = 0; k < nf; k++) {
@@ -394,7 +357,7 @@ int main(void)
     const int lens[] = {10, 30, 60};
     for (int li = 0; li < 3; li++) {
         size_t nf = (size_t)lens[li] * RATE;
-        double c0 = cpu_s(), sink = 0.0;
+        double c0 = skc_measure_cpu_s(), sink = 0.0;
         int timed = 0;
         for (int k = 0; k < pairs && timed < 16; k += 31, timed++) {
             int j = 1;
@@ -403,7 +366,7 @@ int main(void)
             int i = k - j * (j - 1) / 2;
             sink += batch_pair(i, j, nf);
         }
-        double one = (cpu_s() - c0) / timed * pairs;
+        double one = (skc_measure_cpu_s() - c0) / timed * pairs;
         char take[64];
         snprintf(take, sizeof take, "%d s (%zu frames)%s", lens[li], nf,
                  isfinite(sink) ? "" : " (dgesvd failed)");

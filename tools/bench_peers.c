@@ -39,14 +39,14 @@
 **                                              then beside the program's ../tools)
 */
 #define _POSIX_C_SOURCE 200809L
-#include <lapacke.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 #include <unistd.h>
 
+#include "measure.h"
+#include "peer.h"
 #include "sim_gen.h"
 #include "sim_out.h"
 #include "skelcal/calib.h"
@@ -61,13 +61,6 @@
 #define PY SKC_PEERS_PYTHON
 #define KEEP_MAX 16 /* sensors kept per frame for the in-memory runs */
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 static void die(const char *what)
 {
     fprintf(stderr, "bench_peers: %s\n", what);
@@ -77,14 +70,8 @@ static void die(const char *what)
 /* The machine's load, for the record: timings on a shared machine vary. */
 static void print_load(void)
 {
-    char load[64] = "?";
-    FILE *f = fopen("/proc/loadavg", "r");
-    if (f) {
-        if (!fgets(load, sizeof load, f))
-            load[0] = '\0';
-        load[strcspn(load, "\n")] = '\0';
-        fclose(f);
-    }
+    char load[64];
+    skc_measure_load(load, sizeof load);
     printf("load average at the start: %s\n", load);
 }
 
@@ -195,10 +182,10 @@ static double run_stream(enum skc_hier_mode mode, int keep)
         stream.on_frame = keep_frame;
         nkept = 0;
     }
-    double t0 = now_s();
+    double t0 = skc_measure_now_s();
     skc_stream_feed(&stream, csv_bytes, csv_len, (double)NAN);
     skc_stream_finish(&stream, (double)NAN);
-    double dt = now_s() - t0;
+    double dt = skc_measure_now_s() - t0;
     if (stream.last_error != SKC_OK)
         die("the calibrator refused a frame");
     return dt;
@@ -206,10 +193,10 @@ static double run_stream(enum skc_hier_mode mode, int keep)
 
 static double run_solve(void)
 {
-    double t0 = now_s();
+    double t0 = skc_measure_now_s();
     if (skc_calib_solve(&cal) != SKC_OK)
         die("solve");
-    return now_s() - t0;
+    return skc_measure_now_s() - t0;
 }
 
 /* The same frames from memory: validate + accumulate, no parsing. */
@@ -217,7 +204,7 @@ static double run_memory(enum skc_hier_mode mode)
 {
     static struct skc_frame f;
     calib_setup(mode);
-    double t0 = now_s();
+    double t0 = skc_measure_now_s();
     for (size_t k = 0; k < nkept; k++) {
         f.present = raw_present[k];
         f.time_s = (double)NAN;
@@ -230,7 +217,7 @@ static double run_memory(enum skc_hier_mode mode)
         if (skc_calib_add_frame(&cal, &f) != SKC_OK)
             die("add_frame");
     }
-    return now_s() - t0;
+    return skc_measure_now_s() - t0;
 }
 
 /* The method alone, from the accepted poses: the O(1) update
@@ -238,7 +225,7 @@ static double run_memory(enum skc_hier_mode mode)
 static double run_accumulate(enum skc_hier_mode mode)
 {
     static struct skc_pair acc[SKC_MAX_PAIRS];
-    double t0 = now_s();
+    double t0 = skc_measure_now_s();
     for (int k = 0; k < SKC_MAX_PAIRS; k++)
         skc_pair_reset(&acc[k]);
     for (size_t k = 0; k < nkept; k++) {
@@ -255,7 +242,7 @@ static double run_accumulate(enum skc_hier_mode mode)
             }
         }
     }
-    double dt = now_s() - t0;
+    double dt = skc_measure_now_s() - t0;
     volatile double sink = acc[0].A[0] + acc[SKC_MAX_PAIRS - 1].dd;
     (void)sink;
     return dt;
@@ -378,9 +365,7 @@ struct poses {
 };
 static struct poses accepted, every_row;
 
-/* Pair a (first half of x), b: stack Q column-major (LAPACK's own layout: the
-** row-major interface transposes a 3n x 6 matrix at ~5x the SVD's cost),
-** dgesvd, pseudo-inverse, residual. */
+/* Pair a (first half of x), b: the peer (tools/peer.h), then the residual. */
 static int batch_pair(const struct poses *src, int a, int b, double x[6], double *rms)
 {
     uint64_t both = (uint64_t)1 << a | (uint64_t)1 << b;
@@ -394,30 +379,11 @@ static int batch_pair(const struct poses *src, int a, int b, double x[6], double
         if ((src->present[k] & both) != both)
             continue;
         const struct skc_pose *pa = &src->p[k][a], *pb = &src->p[k][b];
-        for (int i = 0; i < 3; i++, r++) {
-            for (int j = 0; j < 3; j++) {
-                Q[(size_t)j * rows + r] = pa->R[3 * i + j];
-                Q[(size_t)(3 + j) * rows + r] = -pb->R[3 * i + j];
-            }
-            dvec[r] = pb->t[i] - pa->t[i];
-        }
+        skc_peer_rows(Q, dvec, rows, r, pa->R, pa->t, pb->R, pb->t);
+        r += 3;
     }
-    double s[6], VT[36], superb[5];
-    lapack_int lr = (lapack_int)rows;
-    if (LAPACKE_dgesvd(LAPACK_COL_MAJOR, 'S', 'A', lr, 6, Q, lr, s, U, lr, VT, 6, superb) != 0)
+    if (skc_peer_solve(Q, dvec, U, rows, x) != 0)
         die("dgesvd");
-    for (int i = 0; i < 6; i++)
-        x[i] = 0.0;
-    for (int k = 0; k < 6; k++) {
-        if (s[k] <= 1e-7 * s[0])
-            continue;
-        double ud = 0.0;
-        const double *uk = U + (size_t)k * rows;
-        for (size_t q = 0; q < rows; q++)
-            ud += uk[q] * dvec[q];
-        for (int i = 0; i < 6; i++)
-            x[i] += ud / s[k] * VT[k + 6 * i];
-    }
     /* residual: e_k = R_a c + t_a - (R_b l + t_b) over the same frames */
     double sse = 0.0;
     for (size_t k = 0; k < nkept; k++) {
@@ -466,7 +432,7 @@ static int lp_tree[SKC_MAX_SENSORS], np_tree[SKC_MAX_SENSORS];
 
 static double batch_given(const struct poses *src, struct pairs *out)
 {
-    double t0 = now_s();
+    double t0 = skc_measure_now_s();
     memset(out, 0, sizeof *out);
     for (int i = 0; i < m; i++) {
         int p = given_parent[i];
@@ -475,7 +441,7 @@ static double batch_given(const struct poses *src, struct pairs *out)
         int k = skc_calib_pair_index(i, p), lo = i < p ? i : p, hi = i < p ? p : i;
         out->have[k] = batch_pair(src, lo, hi, out->x[k], &out->rms[k]);
     }
-    return now_s() - t0;
+    return skc_measure_now_s() - t0;
 }
 
 /* Every pair, untimed (the comparison on every CSV row). */
@@ -491,7 +457,7 @@ static void batch_all(const struct poses *src, struct pairs *out)
 
 static double batch_infer(void)
 {
-    double t0 = now_s();
+    double t0 = skc_measure_now_s();
     double w[SKC_MAX_SENSORS * SKC_MAX_SENSORS];
     memset(&lp_infer, 0, sizeof lp_infer);
     for (int j = 0; j < m; j++) {
@@ -503,7 +469,7 @@ static double batch_infer(void)
         }
     }
     prim(m, w, lp_tree);
-    return now_s() - t0;
+    return skc_measure_now_s() - t0;
 }
 
 /* ---- the NumPy peer -------------------------------------------------------- */
@@ -549,7 +515,7 @@ static void run_numpy(const char *script, struct numpy_run *r)
             off += snprintf(cmd + off, sizeof cmd - (size_t)off, "%s%s:%s",
                             cmd[off - 1] == ' ' ? "" : ",", sim.rig.b[i].name,
                             sim.rig.b[given_parent[i]].name);
-    double t0 = now_s();
+    double t0 = skc_measure_now_s();
     FILE *p = popen(cmd, "r");
     if (!p) {
         snprintf(r->why, sizeof r->why, "cannot run %s", PY);
@@ -583,7 +549,7 @@ static void run_numpy(const char *script, struct numpy_run *r)
         }
     }
     int st = pclose(p);
-    r->wall_s = now_s() - t0;
+    r->wall_s = skc_measure_now_s() - t0;
     if (st != 0 || !times) {
         snprintf(r->why, sizeof r->why, "the script failed (status %d)", st);
         return;

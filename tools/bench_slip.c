@@ -27,8 +27,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
+#include "measure.h"
 #include "sim_gen.h"
 #include "skelcal/calib.h"
 
@@ -36,13 +36,6 @@ static struct skc_calib cal;
 static struct skc_sim sim;
 static double skin_m = 0.003;
 static double loose_m = 0.0; /* the pelvis sensor on a battery pack */
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static int open_take(const char *motion, uint64_t seed, size_t frames, const char *slip_sensor,
                      double slip_t)
@@ -138,7 +131,7 @@ static int cmp_double(const void *a, const void *b)
 static int bench(int verbose)
 {
     enum { TRIALS = 45 };
-    double t_start = now_s();
+    double t_start = skc_measure_now_s();
     double latency[TRIALS], shift_err[TRIALS];
     int n_det = 0, named = 0, missed = 0, early = 0, recovered = 0, recov_total = 0;
     uint64_t transients = 0;
@@ -212,7 +205,7 @@ static int bench(int verbose)
     qsort(shift_err, (size_t)n_det, sizeof *shift_err, cmp_double);
 
     /* false alarms: 30 minutes of clean takes */
-    double t_fa = now_s();
+    double t_fa = skc_measure_now_s();
     uint64_t alarms = 0, clean_transients = 0;
     double clean_s = 0.0;
     watched_s = 0.0;
@@ -227,7 +220,7 @@ static int bench(int verbose)
         clean_s += (double)frames / 120.0;
         skc_sim_close(&sim);
     }
-    t_fa = now_s() - t_fa;
+    t_fa = skc_measure_now_s() - t_fa;
 
     printf("%s%-44s %12s %14s\n", verbose ? "\n" : "", "measure", "skelcal", "target");
     printf("%-44s %9d/%-2d %14s\n", "slips detected", n_det, TRIALS, "");
@@ -259,7 +252,7 @@ static int bench(int verbose)
            "");
     printf("%-44s %12llu %14s\n", "  suspicions found transient (clean)",
            (unsigned long long)clean_transients, "");
-    printf("\n(%.0f s for the trials, %.0f s for the 30 clean minutes)\n", t_fa > 0 ? now_s() - t_start - t_fa : 0.0, t_fa);
+    printf("\n(%.0f s for the trials, %.0f s for the 30 clean minutes)\n", t_fa > 0 ? skc_measure_now_s() - t_start - t_fa : 0.0, t_fa);
     return 0;
 }
 

@@ -46,12 +46,11 @@
 #include <sys/ioctl.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
-#include <sys/syscall.h>
 #include <sys/types.h>
 #include <sys/wait.h>
-#include <time.h>
 #include <unistd.h>
 
+#include "measure.h"
 #include "cli.h"
 #include "sim_gen.h"
 #include "skelcal/driver.h"
@@ -67,13 +66,6 @@ static const char *const bones[SENSORS] = {
     "Hips",     "LeftHip",   "LeftKnee",     "LeftAnkle", "RightHip",     "RightKnee",
     "RightAnkle", "lowerback", "Chest",      "Chest2",    "lowerneck",    "Neck",
     "LeftShoulder", "LeftElbow", "RightShoulder", "RightElbow"};
-
-static double mono_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static void die(const char *what)
 {
@@ -131,36 +123,6 @@ static void pty_open(void)
     const char *what;
     if (skc_cli_pty_open(&master, &slave, slave_path, sizeof slave_path, &what) != 0)
         die(what);
-}
-
-static long long proc_rchar(void)
-{
-    char buf[512];
-    ssize_t n = pread(io_fd, buf, sizeof buf - 1, 0);
-    if (n <= 0)
-        return -1;
-    buf[n] = '\0';
-    const char *p = strstr(buf, "rchar:");
-    return p ? atoll(p + 6) : -1;
-}
-
-static int proc_in_poll(void)
-{
-    char buf[256];
-    ssize_t n = pread(sc_fd, buf, sizeof buf - 1, 0);
-    if (n <= 0 || buf[0] < '0' || buf[0] > '9')
-        return 0;
-    buf[n] = '\0';
-    long nr = strtol(buf, NULL, 10);
-#ifdef SYS_poll
-    if (nr == SYS_poll)
-        return 1;
-#endif
-#ifdef SYS_ppoll
-    if (nr == SYS_ppoll)
-        return 1;
-#endif
-    return 0;
 }
 
 struct mem {
@@ -251,7 +213,7 @@ static void serve_host(void)
         if (ev == SKC_DEV_STREAM_ON && !streaming) {
             flush_out(); /* replies before the stream are not stream bytes */
             streaming = 1;
-            rchar_base = proc_rchar();
+            rchar_base = skc_measure_rchar(io_fd);
         }
     }
     flush_out();
@@ -426,14 +388,8 @@ int main(int argc, char **argv)
     if (io_fd < 0 || sc_fd < 0)
         die("cannot watch the daemon through /proc");
 
-    char load[64] = "?";
-    FILE *lf = fopen("/proc/loadavg", "r");
-    if (lf) {
-        if (!fgets(load, sizeof load, lf))
-            load[0] = '\0';
-        load[strcspn(load, "\n")] = '\0';
-        fclose(lf);
-    }
+    char load[64];
+    skc_measure_load(load, sizeof load);
     printf("soak: %llu frames (%.1f min of take at %.0f Hz), %d sensors, CMU 131_01.bvh %s,\n"
            "      Polhemus Liberty on a pty, as fast as the daemon reads; load average at the "
            "start: %s\n\n",
@@ -441,7 +397,7 @@ int main(int argc, char **argv)
            wrap_modulo ? "modulo its 994 frames" : "mirrored at its ends", load);
 
     /* start-up: the daemon configures the tracker */
-    double t_begin = mono_s();
+    double t_begin = skc_measure_now_s();
     while (!streaming) {
         struct pollfd pf = {master, (short)(POLLIN | (outq_off < outq_len ? POLLOUT : 0)), 0};
         if (poll(&pf, 1, 100) > 0) {
@@ -455,7 +411,7 @@ int main(int argc, char **argv)
             fprintf(stderr, "soak: the daemon exited during start-up\n");
             return 1;
         }
-        if (mono_s() - t_begin > 30.0) {
+        if (skc_measure_now_s() - t_begin > 30.0) {
             fprintf(stderr, "soak: the daemon did not start the stream within 30 s\n");
             kill(pid, SIGTERM);
             waitpid(pid, NULL, 0);
@@ -468,7 +424,7 @@ int main(int argc, char **argv)
     double t_tenth[TENTHS];
     int tenth = 0;
     uint64_t bytes_per_frame = 0, k = 0;
-    double t0 = mono_s();
+    double t0 = skc_measure_now_s();
 
     /* the stream, as fast as the pty takes it */
     while (k < frames || outq_off < outq_len) {
@@ -480,14 +436,14 @@ int main(int argc, char **argv)
         flush_out();
         long long r = -1;
         if (m_minute.rss_kb < 0 || tenth < TENTHS) {
-            r = proc_rchar();
+            r = skc_measure_rchar(io_fd);
             uint64_t done = r >= rchar_base ? (uint64_t)(r - rchar_base) : 0;
             if (m_minute.rss_kb < 0 && done >= MINUTE_FRAMES * bytes_per_frame)
                 m_minute = proc_mem();
             uint64_t next = (uint64_t)(tenth + 1) * frames / TENTHS * bytes_per_frame;
             if (tenth < TENTHS && done >= next) {
                 m_tenth[tenth] = proc_mem();
-                t_tenth[tenth] = mono_s() - t0;
+                t_tenth[tenth] = skc_measure_now_s() - t0;
                 tenth++;
             }
         }
@@ -501,23 +457,23 @@ int main(int argc, char **argv)
             return 1;
         }
     }
-    double t_written = mono_s() - t0;
+    double t_written = skc_measure_now_s() - t0;
     /* every byte read and accumulated: nothing unread, the read count there,
     ** the daemon back asleep in poll */
-    double give_up = mono_s() + 120.0;
+    double give_up = skc_measure_now_s() + 120.0;
     for (;;) {
         int unread = 0;
         ioctl(slave, FIONREAD, &unread);
-        long long r = proc_rchar();
-        if (unread == 0 && r >= 0 && (uint64_t)(r - rchar_base) >= sent && proc_in_poll())
+        long long r = skc_measure_rchar(io_fd);
+        if (unread == 0 && r >= 0 && (uint64_t)(r - rchar_base) >= sent && skc_measure_in_poll(sc_fd))
             break;
-        if (mono_s() > give_up) {
+        if (skc_measure_now_s() > give_up) {
             fprintf(stderr, "soak: the daemon did not read everything within 120 s\n");
             break;
         }
         usleep(2000);
     }
-    double t_done = mono_s() - t0;
+    double t_done = skc_measure_now_s() - t0;
     m_end = proc_mem();
     while (tenth < TENTHS) { /* (a short run: the last tenths at the end) */
         m_tenth[tenth] = m_end;
@@ -528,15 +484,15 @@ int main(int argc, char **argv)
     close(master);
     close(slave);
     int st = 0, waited = 0;
-    give_up = mono_s() + 60.0;
-    while (!(waited = waitpid(pid, &st, WNOHANG) == pid) && mono_s() < give_up)
+    give_up = skc_measure_now_s() + 60.0;
+    while (!(waited = waitpid(pid, &st, WNOHANG) == pid) && skc_measure_now_s() < give_up)
         usleep(20000);
     if (!waited) {
         fprintf(stderr, "soak: the daemon did not exit within 60 s of the hang-up\n");
         kill(pid, SIGTERM);
         waitpid(pid, &st, 0);
     }
-    double t_exit = mono_s() - t0;
+    double t_exit = skc_measure_now_s() - t0;
     struct rusage ru;
     getrusage(RUSAGE_CHILDREN, &ru);
     double cpu_u = (double)ru.ru_utime.tv_sec + 1e-6 * (double)ru.ru_utime.tv_usec;
