@@ -345,26 +345,41 @@ _Static_assert(sizeof(struct host) <= SKC_DRIVER_STATE_MAX, "fob host state too 
 /* The first error wins (wire.h). */
 #define set_error(h, ...) skc_wire_error((h)->err, sizeof (h)->err, __VA_ARGS__)
 
+/* Sensors 0..n-1 at the FBB addresses want[] gives (all 0: 1..n), none past
+** top: into addr_of[] and taken[address] = sensor + 1. A bad or repeated
+** address takes the first free one, so the map stays whole; the first such
+** sensor + 1 is returned (0: every address as wanted). Highest in *high. */
+static unsigned place_birds(const uint8_t want[SKC_MAX_SENSORS], unsigned n, unsigned top,
+                            uint8_t *addr_of, uint8_t *taken, unsigned *high)
+{
+    unsigned given = 0, bad = 0;
+    *high = 0;
+    for (unsigned i = 0; i < SKC_MAX_SENSORS; i++)
+        given |= want[i];
+    for (unsigned i = 0; i < n; i++) {
+        unsigned a = given ? want[i] : i + 1;
+        if (a < 1 || a > top || taken[a]) {
+            bad = bad ? bad : i + 1;
+            for (a = 1; taken[a]; a++)
+                ;
+        }
+        taken[a] = (uint8_t)(i + 1);
+        addr_of[i] = (uint8_t)a;
+        *high = a > *high ? a : *high;
+    }
+    return bad;
+}
+
 /* Sensors 0..n-1 at the addresses opts.fob_address gives, or 1..n (what a
 ** capture replay without start-up assumes when its .meta has none). */
 static void map_plain(struct host *h, unsigned n)
 {
     memset(h->sensor_of, 0, sizeof h->sensor_of);
-    unsigned given = 0, top = 0;
-    for (unsigned i = 0; i < SKC_MAX_SENSORS; i++)
-        given |= h->opts.fob_address[i];
-    for (unsigned i = 0; i < n; i++) {
-        unsigned a = given ? h->opts.fob_address[i] : i + 1;
-        if (a < 1 || a > SKC_FOB_MAX_ADDR || h->sensor_of[a]) {
-            set_error(h, "fob: sensor %u's FBB address %u: each sensor needs its own, 1 to %d",
-                      i + 1, a, SKC_FOB_MAX_ADDR);
-            for (a = 1; h->sensor_of[a]; a++) /* the first free one: the map stays whole */
-                ;
-        }
-        h->sensor_of[a] = (uint8_t)(i + 1);
-        h->addr_of[i] = (uint8_t)a;
-        top = a > top ? a : top;
-    }
+    unsigned top, bad = place_birds(h->opts.fob_address, n, SKC_FOB_MAX_ADDR, h->addr_of,
+                                    h->sensor_of, &top);
+    if (bad)
+        set_error(h, "fob: sensor %u's FBB address %u: each sensor needs its own, 1 to %d", bad,
+                  h->opts.fob_address[bad - 1], SKC_FOB_MAX_ADDR);
     h->n_sensors = (uint8_t)n;
     h->n_addr = (uint8_t)top;
 }
@@ -798,21 +813,11 @@ static void dev_init(void *st, const struct skc_driver_opts *opts)
     /* The birds at 1..n, or where opts.fob_address puts them; with 144 in an
     ** ERC at the first address left (after the birds unless one is free). A
     ** unit without a bird is an ERC, so leave no other gaps. */
-    unsigned given = 0, units = 0;
-    for (unsigned i = 0; i < SKC_MAX_SENSORS; i++)
-        given |= o.fob_address[i];
+    unsigned units, top = SKC_FOB_MAX_ADDR - (sc == 2);
     uint8_t bird_at[SKC_FOB_MAX_ADDR + 2] = {0};
-    if (n > SKC_FOB_MAX_ADDR - (sc == 2))
-        n = SKC_FOB_MAX_ADDR - (sc == 2);
-    for (unsigned i = 0; i < n; i++) {
-        unsigned a = given ? o.fob_address[i] : i + 1;
-        if (a < 1 || a > SKC_FOB_MAX_ADDR - (sc == 2) || bird_at[a])
-            for (a = 1; bird_at[a]; a++) /* a bad layout: the first address free */
-                ;
-        bird_at[a] = 1;
-        d->addr_of[i] = (uint8_t)a;
-        units = a > units ? a : units;
-    }
+    if (n > top)
+        n = top;
+    (void)place_birds(o.fob_address, n, top, d->addr_of, bird_at, &units); /* bad: first free */
     if (sc == 2) {
         unsigned erc = 1;
         while (bird_at[erc])
@@ -831,7 +836,7 @@ static void dev_init(void *st, const struct skc_driver_opts *opts)
     const uint8_t *hemi = hemispheres[(unsigned)o.hemisphere < N_HEMIS ? o.hemisphere : 0];
     for (unsigned a = 1; a <= units; a++) {
         struct unit *u = &d->unit[a];
-        u->receiver = bird_at[a];
+        u->receiver = bird_at[a] != 0;
         u->running = d->standalone;
         u->format = (uint8_t)fmt;
         u->scale = (uint8_t)sc;
