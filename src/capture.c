@@ -37,8 +37,7 @@ static int number(const char *s, size_t n, double *out)
     return *end == '\0' && isfinite(*out) && *out >= 0.0;
 }
 
-/* "2,3,4": numbers 1..255, at most SKC_MAX_SENSORS, none 0. */
-static int addresses(const char *s, size_t n, uint8_t *out)
+int skc_capture_addresses(const char *s, size_t n, uint8_t out[SKC_MAX_SENSORS])
 {
     int k = 0;
     size_t i = 0;
@@ -53,7 +52,7 @@ static int addresses(const char *s, size_t n, uint8_t *out)
         if (i < n && ++i == n)
             return 0; /* a trailing comma */
     }
-    return k > 0;
+    return k;
 }
 
 skc_status skc_capture_meta_parse(const char *text, size_t len, struct skc_capture_meta *m)
@@ -92,7 +91,7 @@ skc_status skc_capture_meta_parse(const char *text, size_t len, struct skc_captu
                 return SKC_ERR_PROTO;
         } else if (kl == 13 && !memcmp(line, "fob_addresses", 13)) {
             memset(m->fob_address, 0, sizeof m->fob_address);
-            if (!addresses(v, vl, m->fob_address))
+            if (!skc_capture_addresses(v, vl, m->fob_address))
                 return SKC_ERR_PROTO;
         }
     }

@@ -451,16 +451,11 @@ int main(int argc, char **argv)
     }
     dopts.scale_in = scale;
     if (addr_s) {
-        const char *list[SKC_MAX_SENSORS];
-        static char buf[256];
-        int n = skc_cli_split(addr_s, buf, sizeof buf, list, SKC_MAX_SENSORS);
-        for (int k = 0; k < n; k++) {
-            double a;
-            if (!skc_cli_number(list[k], &a) || a < 1 || a > 30 || a != floor(a))
-                n = -1;
-            else
-                dopts.fob_address[k] = (uint8_t)a;
-        }
+        memset(dopts.fob_address, 0, sizeof dopts.fob_address);
+        int n = skc_capture_addresses(addr_s, strlen(addr_s), dopts.fob_address);
+        for (int k = 0; k < n; k++)
+            if (dopts.fob_address[k] > 30)
+                n = 0;
         if (n <= 0)
             return skc_cli_usage("skelcal-rig", usage, "--fob-addresses %s: numbers 1 to 30",
                                  addr_s);

@@ -44,4 +44,9 @@ skc_status skc_capture_meta_write(FILE *f, const struct skc_capture_meta *m) SKC
 skc_status skc_capture_meta_parse(const char *text, size_t len,
                                   struct skc_capture_meta *m) SKC_CHECK;
 
+/* "2,3,4" (n bytes, no NUL needed): numbers 1..255, at most SKC_MAX_SENSORS,
+** into out[0..]: how many, 0 if the list is malformed (then out is partly
+** written). The form of fob_addresses, also for skelcal-rig --fob-addresses. */
+int skc_capture_addresses(const char *s, size_t n, uint8_t out[SKC_MAX_SENSORS]);
+
 #endif
