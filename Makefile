@@ -61,10 +61,10 @@ LIB_OBJ  := $(LIB_SRC:%.c=$(BUILD)/%.o)
 LIB      := $(BUILD)/libskelcal.a
 
 # What the programs share: the command line, the end-of-take replay.
-TOOLS    = tools/cli tools/replay tools/apply
+TOOLS    = tools/cli tools/options tools/replay tools/apply
 # The simulator (tools/sim/), the accuracy harness (tools/accuracy/), the
 # benchmarks' clocks and peers (tools/bench/).
-SIM      = $(addprefix tools/sim/,gen model motion noise out rng skel asf bvh cli)
+SIM      = $(addprefix tools/sim/,gen model motion noise out rng skel asf bvh cli) tools/options
 ACCURACY = $(addprefix tools/accuracy/,cmp hier json run)
 BENCHLIB = tools/bench/measure tools/bench/peer
 # The operator console's model and layout (tools/console/), unit-tested

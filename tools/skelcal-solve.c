@@ -22,42 +22,21 @@
 #include "skelcal/stream.h"
 #include "apply.h"
 #include "cli.h"
+#include "options.h"
 #include "replay.h"
 
-static const char usage[] =
+static const char usage_head[] =
     "usage: skelcal-solve [options] INPUT\n"
     "       skelcal-solve [options] --merge INPUT INPUT...\n"
     "\n"
     "Estimate joint centres, limb lengths, sensor placements and the hierarchy from\n"
     "a pose CSV v1 file or a raw tracker capture, with skelcal's streaming calibrator.\n"
-    "\n"
-    "  --format FMT      csv | fob | fastrak | liberty (default: csv for *.csv; for a\n"
-    "                    raw capture, what INPUT.meta says)\n"
-    "  --hierarchy FILE  the hierarchy, one 'name parent' per line ('-' for the root)\n"
-    "  --root NAME       infer the hierarchy (minimum spanning tree), rooted at NAME\n"
-    "                    (default without --hierarchy: inferred, rooted at the centre)\n"
-    "  --report OUT      write the report (JSON v1) to OUT\n"
-    "  --bvh OUT         write the motion through the fitted skeleton (BVH, cm)\n"
-    "  --residuals OUT   write the residual log (CSV: per frame and joint)\n"
-    "  --plots DIR       residual plots per joint and an overview (PNG, gnuplot);\n"
-    "                    implies a residual log (DIR/residuals.csv if none given)\n"
-    "  --sensors A,B,..  tracker captures: names of birds / stations 1, 2, ...\n"
-    "  --rate HZ         tracker captures: frame rate (default: the tracker's nominal)\n"
-    "  --scale IN        Flock of Birds captures: position full scale 36, 72 or 144 in\n"
-    "  --solve-interval S  solve every S s of take time, as skelcald does: the slip\n"
-    "                    watch sees the same solves (default 1)\n"
-    "  --skeleton REPORT  no fitting: play the take through the skeleton of an\n"
-    "                    earlier report (JSON v1); the table and the report say how\n"
-    "                    well each joint still fits and which sensors moved\n"
-    "  --reestimate      with --skeleton: re-estimate the placement of each moved\n"
-    "                    sensor from this take, keeping the rest of the skeleton\n"
-    "  --merge           several takes of the same sensors fitted as one: their\n"
-    "                    accumulators added (report and table only)\n"
-    "  --quiet           no table on stdout\n"
-    "  -h, --help        this text\n"
+    "\n";
+static const char usage_tail[] =
     "\n"
     "Exit status: 0 solved, 1 failure (input, no frames, writing), 2 usage, or\n"
     "the take's sensors are not the --skeleton's.\n";
+static char usage[8192]; /* usage_head, the option table, usage_tail */
 
 /* The root as soon as its sensor is named (a CSV names them as rows come):
 ** the solves inside the stream orient the tree as the daemon's do. */
@@ -220,57 +199,71 @@ int main(int argc, char **argv)
     const char *inputs[64];
     const char *skeleton = NULL;
 
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
-            fputs(usage, stdout);
-            return 0;
-        } else if (!strcmp(a, "--quiet")) {
-            quiet = 1;
-        } else if (!strcmp(a, "--reestimate")) {
-            reestimate = 1;
-        } else if (!strcmp(a, "--merge")) {
-            merge = 1;
-        } else if (skc_cli_opt(argc, argv, &i, "--format", &format) ||
-                   skc_cli_opt(argc, argv, &i, "--hierarchy", &hier) ||
-                   skc_cli_opt(argc, argv, &i, "--root", &root) ||
-                   skc_cli_opt(argc, argv, &i, "--report", &report) ||
-                   skc_cli_opt(argc, argv, &i, "--sensors", &sensors) ||
-                   skc_cli_opt(argc, argv, &i, "--bvh", &bvh) ||
-                   skc_cli_opt(argc, argv, &i, "--residuals", &residuals) ||
-                   skc_cli_opt(argc, argv, &i, "--plots", &plots) ||
-                   skc_cli_opt(argc, argv, &i, "--skeleton", &skeleton)) {
-            continue;
-        } else if (!strcmp(a, "--rate") || !strcmp(a, "--scale") ||
-                   !strcmp(a, "--solve-interval")) {
-            const char *v;
-            if (!skc_cli_opt(argc, argv, &i, a, &v))
-                return skc_cli_usage("skelcal-solve", usage, "%s needs a value", a);
-            if (!strcmp(a, "--scale") && !skc_cli_scale(v, &scale))
-                return skc_cli_usage("skelcal-solve", usage, "--scale %s: 36, 72 or 144", v);
-            if (!strcmp(a, "--rate") && (!skc_cli_number(v, &rate) || rate <= 0.0))
-                return skc_cli_usage("skelcal-solve", usage, "--rate %s: a positive number", v);
-            if (!strcmp(a, "--solve-interval") &&
-                (!skc_cli_number(v, &solve_interval) || solve_interval <= 0.0))
-                return skc_cli_usage("skelcal-solve", usage,
-                                     "--solve-interval %s: a positive number", v);
-        } else if (a[0] == '-' && a[1]) {
-            return skc_cli_usage("skelcal-solve", usage, "unknown option %s", a);
-        } else if (n_inputs >= (int)(sizeof inputs / sizeof inputs[0])) {
-            return skc_cli_usage("skelcal-solve", usage, "at most %d INPUTs",
-                                 (int)(sizeof inputs / sizeof inputs[0]));
-        } else {
-            inputs[n_inputs++] = a;
-            input = inputs[0];
-        }
-    }
+    const char *rate_s = NULL, *scale_s = NULL, *solve_s = NULL;
+    const struct skc_opt options[] = {
+        {"--format", 0, "FMT",
+         "csv | fob | fastrak | liberty (default: csv for *.csv; for a\n"
+         "raw capture, what INPUT.meta says)",
+         &format, NULL},
+        {"--hierarchy", 0, "FILE", "the hierarchy, one 'name parent' per line ('-' for the root)",
+         &hier, NULL},
+        {"--root", 0, "NAME",
+         "infer the hierarchy (minimum spanning tree), rooted at NAME\n"
+         "(default without --hierarchy: inferred, rooted at the centre)",
+         &root, NULL},
+        {"--report", 0, "OUT", "write the report (JSON v1) to OUT", &report, NULL},
+        {"--bvh", 0, "OUT", "write the motion through the fitted skeleton (BVH, cm)", &bvh, NULL},
+        {"--residuals", 0, "OUT", "write the residual log (CSV: per frame and joint)",
+         &residuals, NULL},
+        {"--plots", 0, "DIR",
+         "residual plots per joint and an overview (PNG, gnuplot);\n"
+         "implies a residual log (DIR/residuals.csv if none given)",
+         &plots, NULL},
+        {"--sensors", 0, "A,B,..", "tracker captures: names of birds / stations 1, 2, ...",
+         &sensors, NULL},
+        {"--rate", 0, "HZ", "tracker captures: frame rate (default: the tracker's nominal)",
+         &rate_s, NULL},
+        {"--scale", 0, "IN", "Flock of Birds captures: position full scale 36, 72 or 144 in",
+         &scale_s, NULL},
+        {"--solve-interval", 0, "S",
+         "solve every S s of take time, as skelcald does: the slip\n"
+         "watch sees the same solves (default 1)",
+         &solve_s, NULL},
+        {"--skeleton", 0, "REPORT",
+         "no fitting: play the take through the skeleton of an\n"
+         "earlier report (JSON v1); the table and the report say how\n"
+         "well each joint still fits and which sensors moved",
+         &skeleton, NULL},
+        {"--reestimate", 0, NULL,
+         "with --skeleton: re-estimate the placement of each moved\n"
+         "sensor from this take, keeping the rest of the skeleton",
+         NULL, &reestimate},
+        {"--merge", 0, NULL,
+         "several takes of the same sensors fitted as one: their\n"
+         "accumulators added (report and table only)",
+         NULL, &merge},
+        {"--quiet", 0, NULL, "no table on stdout", NULL, &quiet},
+        {"--help", 'h', NULL, "this text", NULL, NULL},
+    };
+    skc_opt_help_text(usage, sizeof usage, usage_head, options, SKC_OPT_N(options), usage_tail);
+    int rc_opt = skc_opt_parse("skelcal-solve", options, SKC_OPT_N(options), usage, argc, argv, inputs,
+                               (int)(sizeof inputs / sizeof inputs[0]), &n_inputs,
+                               "too many INPUTs");
+    if (rc_opt)
+        return rc_opt < 0 ? 0 : rc_opt;
+    input = n_inputs ? inputs[0] : NULL;
+    if (scale_s && !skc_cli_scale(scale_s, &scale))
+        return skc_cli_usage("skelcal-solve", usage, "--scale %s: 36, 72 or 144", scale_s);
+    if (rate_s && (!skc_cli_number(rate_s, &rate) || rate <= 0.0))
+        return skc_cli_usage("skelcal-solve", usage, "--rate %s: a positive number", rate_s);
+    if (solve_s && (!skc_cli_number(solve_s, &solve_interval) || solve_interval <= 0.0))
+        return skc_cli_usage("skelcal-solve", usage, "--solve-interval %s: a positive number",
+                             solve_s);
     for (int k = 1; k < n_inputs; k++) {
         const struct skc_cli_path more[] = {{"INPUT", inputs[k]}};
         if (skc_cli_check_paths("skelcal-solve", more, 1, NULL, 0) != 0)
             return 2;
     }
-    if (skc_cli_missing_value())
-        return skc_cli_usage("skelcal-solve", usage, "%s needs a value", skc_cli_missing_value());
     if (!input)
         return skc_cli_usage("skelcal-solve", usage, "no INPUT given");
     if (n_inputs > 1 && !merge)

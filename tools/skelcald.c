@@ -31,6 +31,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "options.h"
 #include "replay.h"
 #include "skelcal/calib.h"
 #include "skelcal/capture.h"
@@ -41,48 +42,16 @@
 #include "skelcal/serial.h"
 #include "skelcal/stream.h"
 
-static const char usage[] =
+static const char usage_head[] =
     "usage: skelcald --port PATH --tracker fob|fastrak|liberty [options]\n"
     "\n"
     "The skelcal capture daemon: reads a magnetic tracker over a serial port,\n"
     "calibrates the performer's skeleton while they move, and prints status lines.\n"
-    "\n"
-    "  --port PATH          serial port (/dev/ttyUSB0, /dev/ttyS0) or a pty\n"
-    "  --tracker T          fob (Flock of Birds), fastrak, liberty\n"
-    "  --baud N             line speed (default: the tracker's usual)\n"
-    "  --sensors A,B,..     body names of birds / stations 1, 2, ... (default s1..)\n"
-    "  --hierarchy FILE     the hierarchy, 'name parent' per line ('-' for the root)\n"
-    "  --root NAME          infer the hierarchy, rooted at NAME (default: centre)\n"
-    "  --report OUT         write the report (JSON v1) there at the end\n"
-    "  --capture OUT        record the raw byte stream (and OUT.meta) for offline\n"
-    "                       re-processing with skelcal-solve; an existing OUT is\n"
-    "                       refused (a previous take) unless resumed or --overwrite\n"
-    "  --overwrite          replace an existing --capture (once the device is up)\n"
-    "  --bvh OUT            at the end, the motion through the fitted skeleton (BVH)\n"
-    "  --residuals OUT      at the end, the residual log (CSV); both need --capture:\n"
-    "                       the daemon keeps no frames, it reads its capture again\n"
-    "  --plots DIR          at the end, residual plots (PNG, gnuplot); implies a\n"
-    "                       residual log (DIR/residuals.csv if none given)\n"
-    "  --checkpoint FILE    save the accumulators there every few seconds and at the\n"
-    "                       end; at start, resume from it (a corrupt or foreign one\n"
-    "                       is refused, renamed FILE.refused, and the take starts anew)\n"
-    "  --checkpoint-interval S  seconds between checkpoints (default 5)\n"
-    "  --status OUT         status lines to OUT: '-' (stdout, default), a file\n"
-    "                       (appended), or unix:PATH (a local socket to connect to)\n"
-    "  --solve-interval S   seconds between solves (default 1)\n"
-    "  --done-mm MM         a joint is done when its centre is known to MM (default 2)\n"
-    "  --no-slip            do not watch for sensor slip\n"
-    "  --scale IN           Flock of Birds position scale 36, 72 or 144 (default:\n"
-    "                       read from the tracker)\n"
-    "  --hemisphere H       +x, -x, +y, -y, +z or -z: the half-space around the\n"
-    "                       transmitter the sensors are in (default +x)\n"
-    "  --rate HZ            frame rate for time stamps (default: the tracker's)\n"
-    "  --transport T        auto (default), sp (libserialport) or fd (termios)\n"
-    "  --retries N          give up after N failed reconnects (default: never)\n"
-    "  --exit-on-hangup     a hang-up ends the take (replays); default: reconnect\n"
-    "  -h, --help           this text\n"
+    "\n";
+static const char usage_tail[] =
     "\n"
     "Exit status: 0 clean stop, 1 failure, 2 usage, 3 device unavailable.\n";
+static char usage[8192]; /* usage_head, the option table, usage_tail */
 
 static volatile sig_atomic_t stop_flag;
 
@@ -822,50 +791,73 @@ static int parse_args(int argc, char **argv, struct opts *o)
     o->retries = -1;
     const char *baud = NULL, *solve = NULL, *scale = NULL, *hemi = NULL, *rate = NULL, *transport = NULL;
     const char *retries = NULL, *done = NULL, *ckpt = NULL;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
-            fputs(usage, stdout);
-            exit(0);
-        }
-        if (!strcmp(a, "--exit-on-hangup")) {
-            o->exit_on_hangup = 1;
-            continue;
-        }
-        if (!strcmp(a, "--no-slip")) {
-            o->no_slip = 1;
-            continue;
-        }
-        if (!strcmp(a, "--overwrite")) {
-            o->overwrite = 1;
-            continue;
-        }
-        if (skc_cli_opt(argc, argv, &i, "--port", &o->port) ||
-            skc_cli_opt(argc, argv, &i, "--tracker", &o->tracker) ||
-            skc_cli_opt(argc, argv, &i, "--hierarchy", &o->hierarchy) ||
-            skc_cli_opt(argc, argv, &i, "--root", &o->root) ||
-            skc_cli_opt(argc, argv, &i, "--report", &o->report) ||
-            skc_cli_opt(argc, argv, &i, "--capture", &o->capture) ||
-            skc_cli_opt(argc, argv, &i, "--bvh", &o->bvh) ||
-            skc_cli_opt(argc, argv, &i, "--residuals", &o->residuals) ||
-            skc_cli_opt(argc, argv, &i, "--plots", &o->plots) ||
-            skc_cli_opt(argc, argv, &i, "--checkpoint", &o->checkpoint) ||
-            skc_cli_opt(argc, argv, &i, "--checkpoint-interval", &ckpt) ||
-            skc_cli_opt(argc, argv, &i, "--status", &o->status) ||
-            skc_cli_opt(argc, argv, &i, "--sensors", &o->sensors) ||
-            skc_cli_opt(argc, argv, &i, "--baud", &baud) ||
-            skc_cli_opt(argc, argv, &i, "--solve-interval", &solve) ||
-            skc_cli_opt(argc, argv, &i, "--scale", &scale) ||
-            skc_cli_opt(argc, argv, &i, "--hemisphere", &hemi) ||
-            skc_cli_opt(argc, argv, &i, "--rate", &rate) ||
-            skc_cli_opt(argc, argv, &i, "--transport", &transport) ||
-            skc_cli_opt(argc, argv, &i, "--retries", &retries) ||
-            skc_cli_opt(argc, argv, &i, "--done-mm", &done))
-            continue;
-        return skc_cli_usage("skelcald", usage, "unknown argument %s", a);
-    }
-    if (skc_cli_missing_value())
-        return skc_cli_usage("skelcald", usage, "%s needs a value", skc_cli_missing_value());
+    const struct skc_opt options[] = {
+        {"--port", 0, "PATH", "serial port (/dev/ttyUSB0, /dev/ttyS0) or a pty", &o->port, NULL},
+        {"--tracker", 0, "T", "fob (Flock of Birds), fastrak, liberty", &o->tracker, NULL},
+        {"--baud", 0, "N", "line speed (default: the tracker's usual)", &baud, NULL},
+        {"--sensors", 0, "A,B,..", "body names of birds / stations 1, 2, ... (default s1..)",
+         &o->sensors, NULL},
+        {"--hierarchy", 0, "FILE", "the hierarchy, 'name parent' per line ('-' for the root)",
+         &o->hierarchy, NULL},
+        {"--root", 0, "NAME", "infer the hierarchy, rooted at NAME (default: centre)", &o->root,
+         NULL},
+        {"--report", 0, "OUT", "write the report (JSON v1) there at the end", &o->report, NULL},
+        {"--capture", 0, "OUT",
+         "record the raw byte stream (and OUT.meta) for offline\n"
+         "re-processing with skelcal-solve; an existing OUT is\n"
+         "refused (a previous take) unless resumed or --overwrite",
+         &o->capture, NULL},
+        {"--overwrite", 0, NULL, "replace an existing --capture (once the device is up)", NULL,
+         &o->overwrite},
+        {"--bvh", 0, "OUT", "at the end, the motion through the fitted skeleton (BVH)", &o->bvh,
+         NULL},
+        {"--residuals", 0, "OUT",
+         "at the end, the residual log (CSV); both need --capture:\n"
+         "the daemon keeps no frames, it reads its capture again",
+         &o->residuals, NULL},
+        {"--plots", 0, "DIR",
+         "at the end, residual plots (PNG, gnuplot); implies a\n"
+         "residual log (DIR/residuals.csv if none given)",
+         &o->plots, NULL},
+        {"--checkpoint", 0, "FILE",
+         "save the accumulators there every few seconds and at the\n"
+         "end; at start, resume from it (a corrupt or foreign one\n"
+         "is refused, renamed FILE.refused, and the take starts anew)",
+         &o->checkpoint, NULL},
+        {"--checkpoint-interval", 0, "S", "seconds between checkpoints (default 5)", &ckpt, NULL},
+        {"--status", 0, "OUT",
+         "status lines to OUT: '-' (stdout, default), a file\n"
+         "(appended), or unix:PATH (a local socket to connect to)",
+         &o->status, NULL},
+        {"--solve-interval", 0, "S", "seconds between solves (default 1)", &solve, NULL},
+        {"--done-mm", 0, "MM", "a joint is done when its centre is known to MM (default 2)",
+         &done, NULL},
+        {"--no-slip", 0, NULL, "do not watch for sensor slip", NULL, &o->no_slip},
+        {"--scale", 0, "IN",
+         "Flock of Birds position scale 36, 72 or 144 (default:\n"
+         "read from the tracker)",
+         &scale, NULL},
+        {"--hemisphere", 0, "H",
+         "+x, -x, +y, -y, +z or -z: the half-space around the\n"
+         "transmitter the sensors are in (default +x)",
+         &hemi, NULL},
+        {"--rate", 0, "HZ", "frame rate for time stamps (default: the tracker's)", &rate, NULL},
+        {"--transport", 0, "T", "auto (default), sp (libserialport) or fd (termios)",
+         &transport, NULL},
+        {"--retries", 0, "N", "give up after N failed reconnects (default: never)", &retries,
+         NULL},
+        {"--exit-on-hangup", 0, NULL, "a hang-up ends the take (replays); default: reconnect",
+         NULL, &o->exit_on_hangup},
+        {"--help", 'h', NULL, "this text", NULL, NULL},
+    };
+    skc_opt_help_text(usage, sizeof usage, usage_head, options, SKC_OPT_N(options), usage_tail);
+    int n_pos = 0;
+    int rc = skc_opt_parse("skelcald", options, SKC_OPT_N(options), usage, argc, argv, NULL, 0, &n_pos,
+                           "options only, no argument");
+    if (rc < 0)
+        exit(0);
+    if (rc)
+        return rc;
     if (!o->port || !o->tracker)
         return skc_cli_usage("skelcald", usage, "--port and --tracker are required");
     if (!skc_driver_is_tracker(skc_driver_find(o->tracker)))
@@ -884,7 +876,7 @@ static int parse_args(int argc, char **argv, struct opts *o)
                                  names, SKC_MAX_SENSORS) < 0)
             return 2;
     }
-    int rc = skc_cli_check_port("skelcald", "--port", o->port);
+    rc = skc_cli_check_port("skelcald", "--port", o->port);
     if (rc)
         return rc;
     {
