@@ -28,27 +28,25 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "options.h"
 #include "console/model.h"
 #include "console/view.h"
 #include "skelcal/console.h"
 
-static const char usage[] =
+static const char usage_head[] =
     "usage: skelcal-console [--plain] [--interval S] [--width N] [SOURCE]\n"
     "\n"
     "Shows skelcald's status lines as a live view of the calibration.\n"
     "\n"
-    "  SOURCE          unix:PATH (the daemon's --status socket; waits for it and\n"
-    "                  reconnects), a file (read, then followed as it grows), or\n"
-    "                  '-' (stdin, the default)\n"
-    "  --plain         plain text even on a terminal: the view printed every\n"
-    "                  interval while it changes, and once more when the input ends\n"
-    "  --interval S    seconds between redraws (default 0.25; plain text 1)\n"
-    "  --width N       plain text: columns (default $COLUMNS, else 80)\n"
-    "  -h, --help      this text\n"
+    "  SOURCE        unix:PATH (the daemon's --status socket; waits for it and\n"
+    "                reconnects), a file (read, then followed as it grows), or\n"
+    "                '-' (stdin, the default)\n";
+static const char usage_tail[] =
     "\n"
     "Keys: q quits, a (or space) acknowledges the oldest alert.\n"
     "NO_COLOR set: no colour. Exit status: 0 done, 1 the input cannot be opened\n"
     "or read, 2 usage.\n";
+static char usage[4096]; /* usage_head, the option table, usage_tail */
 
 static volatile sig_atomic_t stop_flag;
 static void on_signal(int sig)
@@ -203,27 +201,22 @@ int main(int argc, char **argv)
 {
     const char *interval_s = NULL, *width_s = NULL, *in = NULL;
     int plain = 0;
-    for (int i = 1; i < argc; i++) {
-        if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0) {
-            fputs(usage, stdout);
-            return 0;
-        }
-        if (strcmp(argv[i], "--plain") == 0) {
-            plain = 1;
-            continue;
-        }
-        if (skc_cli_opt(argc, argv, &i, "--interval", &interval_s) ||
-            skc_cli_opt(argc, argv, &i, "--width", &width_s))
-            continue;
-        if (argv[i][0] == '-' && argv[i][1])
-            return skc_cli_usage("skelcal-console", usage, "unknown option %s", argv[i]);
-        if (in)
-            return skc_cli_usage("skelcal-console", usage, "one SOURCE only");
-        in = argv[i];
-    }
-    if (skc_cli_missing_value())
-        return skc_cli_usage("skelcal-console", usage, "%s needs a value",
-                             skc_cli_missing_value());
+    const struct skc_opt options[] = {
+        {"--plain", 0, NULL,
+         "plain text even on a terminal: the view printed every\n"
+         "interval while it changes, and once more when the input ends",
+         NULL, &plain},
+        {"--interval", 0, "S", "seconds between redraws (default 0.25; plain text 1)",
+         &interval_s, NULL},
+        {"--width", 0, "N", "plain text: columns (default $COLUMNS, else 80)", &width_s, NULL},
+        {"--help", 'h', NULL, "this text", NULL, NULL},
+    };
+    skc_opt_help_text(usage, sizeof usage, usage_head, options, SKC_OPT_N(options), usage_tail);
+    int n_pos = 0;
+    int rc_opt = skc_opt_parse("skelcal-console", options, SKC_OPT_N(options), usage, argc, argv,
+                               &in, 1, &n_pos, "one SOURCE only");
+    if (rc_opt)
+        return rc_opt < 0 ? 0 : rc_opt;
     double interval = -1, width = -1;
     if (interval_s && (!skc_cli_number(interval_s, &interval) || interval < 0.05 ||
                        interval > 60))

@@ -20,18 +20,16 @@
 #include <sys/stat.h>
 
 #include "cli.h"
+#include "options.h"
 
-static const char usage[] =
+static const char usage_head[] =
     "usage: skelcal-plot [--title TEXT] [--bins N] RESIDUALS.csv OUTDIR\n"
     "\n"
     "Residual plots per joint (magnitude over time and its histogram, as in\n"
     "O'Brien et al. figures 6-8) and a one-page overview, as PNG through gnuplot.\n"
-    "\n"
-    "  --title TEXT  a title for the overview (default: the log's name)\n"
-    "  --bins N      histogram bins (default 40)\n"
-    "  -h, --help    this text\n"
-    "\n"
-    "Exit status: 0 written, 1 failure, 2 usage.\n";
+    "\n";
+static const char usage_tail[] = "\nExit status: 0 written, 1 failure, 2 usage.\n";
+static char usage[4096]; /* usage_head, the option table, usage_tail */
 
 #define MAX_JOINTS 64
 #define GQ_MAX 8800 /* a quoted path or title */
@@ -109,25 +107,21 @@ static struct joint *joint_of(const char *child, const char *parent, const char 
 int main(int argc, char **argv)
 {
     const char *title = NULL, *bins_s = NULL, *in = NULL, *dir = NULL;
-    for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help")) {
-            fputs(usage, stdout);
-            return 0;
-        }
-        if (skc_cli_opt(argc, argv, &i, "--title", &title) ||
-            skc_cli_opt(argc, argv, &i, "--bins", &bins_s))
-            continue;
-        if (argv[i][0] == '-' && argv[i][1])
-            return skc_cli_usage("skelcal-plot", usage, "unknown option %s", argv[i]);
-        if (!in)
-            in = argv[i];
-        else if (!dir)
-            dir = argv[i];
-        else
-            return skc_cli_usage("skelcal-plot", usage, "too many arguments");
-    }
-    if (skc_cli_missing_value())
-        return skc_cli_usage("skelcal-plot", usage, "%s needs a value", skc_cli_missing_value());
+    const struct skc_opt options[] = {
+        {"--title", 0, "TEXT", "a title for the overview (default: the log's name)", &title,
+         NULL},
+        {"--bins", 0, "N", "histogram bins (default 40)", &bins_s, NULL},
+        {"--help", 'h', NULL, "this text", NULL, NULL},
+    };
+    skc_opt_help_text(usage, sizeof usage, usage_head, options, SKC_OPT_N(options), usage_tail);
+    const char *pos[2] = {NULL, NULL};
+    int n_pos = 0;
+    int rc_opt = skc_opt_parse("skelcal-plot", options, SKC_OPT_N(options), usage, argc, argv,
+                               pos, 2, &n_pos, "too many arguments");
+    if (rc_opt)
+        return rc_opt < 0 ? 0 : rc_opt;
+    in = pos[0];
+    dir = pos[1];
     if (!in || !dir)
         return skc_cli_usage("skelcal-plot", usage, "RESIDUALS.csv and OUTDIR are needed");
     if (strlen(dir) > 4000)

@@ -47,36 +47,20 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "options.h"
 #include "sim/rng.h"
 #include "skelcal/capture.h"
 #include "skelcal/csv.h"
 #include "skelcal/driver.h"
 #include "skelcal/frame.h"
 
-static const char usage[] =
+static const char usage_head[] =
     "usage: skelcal-rig --tracker fob|fastrak|liberty [options] INPUT\n"
     "\n"
     "Plays INPUT (a pose CSV v1 file, or a raw capture with --raw) through a new\n"
     "pseudo-terminal, behaving like the tracker: prints the slave path first.\n"
-    "\n"
-    "  --tracker T     fob, fastrak or liberty\n"
-    "  --rate HZ       frames per second (default: the tracker's rate)\n"
-    "  --fast          as fast as the reader takes them\n"
-    "  --scale IN      Flock of Birds position scale 36, 72 or 144 (default 36)\n"
-    "  --fob-addresses A,B,...  the birds' FBB addresses, in sensor order (default\n"
-    "                  1..n; with --scale 144 the ERC takes the first one left,\n"
-    "                  e.g. 2,3,4 puts it at 1 as in a real extended-range flock)\n"
-    "  --raw           INPUT is a raw capture: its bytes go out as they are; its\n"
-    "                  INPUT.meta (skelcald --capture) gives the sensors, scale\n"
-    "                  and FOB addresses\n"
-    "  --baud N        raw captures: pace at N/10 bytes per second (default: the\n"
-    "                  tracker's usual speed)\n"
-    "  --faults SPEC   drop=P,flip=P,dup=P,stuck=N@T,swap=P,cut=P,garbage=N@T,stall=S@T,\n"
-    "                  hangup=S@T,mute=NAME@T,seed=N\n"
-    "  --link PATH     make PATH a symlink to the slave (kept across hang-ups)\n"
-    "  --record OUT    also write the stream bytes sent (after faults) to OUT\n"
-    "  --quiet         no summary on stderr\n"
-    "  -h, --help      this text\n";
+    "\n";
+static char usage[8192]; /* usage_head and the option table */
 
 /* ---- the take: frames of the input ------------------------------------- */
 
@@ -337,36 +321,43 @@ int main(int argc, char **argv)
     const char *tracker = NULL, *rate_s = NULL, *scale_s = NULL, *faults = NULL, *link = NULL;
     const char *input = NULL, *baud_s = NULL, *record_path = NULL, *addr_s = NULL;
     int fast = 0, raw = 0, quiet = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
-            fputs(usage, stdout);
-            return 0;
-        } else if (!strcmp(a, "--fast")) {
-            fast = 1;
-        } else if (!strcmp(a, "--raw")) {
-            raw = 1;
-        } else if (!strcmp(a, "--quiet")) {
-            quiet = 1;
-        } else if (skc_cli_opt(argc, argv, &i, "--tracker", &tracker) ||
-                   skc_cli_opt(argc, argv, &i, "--rate", &rate_s) ||
-                   skc_cli_opt(argc, argv, &i, "--scale", &scale_s) ||
-                   skc_cli_opt(argc, argv, &i, "--faults", &faults) ||
-                   skc_cli_opt(argc, argv, &i, "--baud", &baud_s) ||
-                   skc_cli_opt(argc, argv, &i, "--record", &record_path) ||
-                   skc_cli_opt(argc, argv, &i, "--link", &link) ||
-                   skc_cli_opt(argc, argv, &i, "--fob-addresses", &addr_s)) {
-            continue;
-        } else if (a[0] == '-' && a[1]) {
-            return skc_cli_usage("skelcal-rig", usage, "unknown option %s", a);
-        } else if (input) {
-            return skc_cli_usage("skelcal-rig", usage, "one INPUT only");
-        } else {
-            input = a;
-        }
-    }
-    if (skc_cli_missing_value())
-        return skc_cli_usage("skelcal-rig", usage, "%s needs a value", skc_cli_missing_value());
+    const struct skc_opt options[] = {
+        {"--tracker", 0, "T", "fob, fastrak or liberty", &tracker, NULL},
+        {"--rate", 0, "HZ", "frames per second (default: the tracker's rate)", &rate_s, NULL},
+        {"--fast", 0, NULL, "as fast as the reader takes them", NULL, &fast},
+        {"--scale", 0, "IN", "Flock of Birds position scale 36, 72 or 144 (default 36)",
+         &scale_s, NULL},
+        {"--fob-addresses", 0, "A,B,...",
+         "the birds' FBB addresses, in sensor order (default\n"
+         "1..n; with --scale 144 the ERC takes the first one left,\n"
+         "e.g. 2,3,4 puts it at 1 as in a real extended-range flock)",
+         &addr_s, NULL},
+        {"--raw", 0, NULL,
+         "INPUT is a raw capture: its bytes go out as they are; its\n"
+         "INPUT.meta (skelcald --capture) gives the sensors, scale\n"
+         "and FOB addresses",
+         NULL, &raw},
+        {"--baud", 0, "N",
+         "raw captures: pace at N/10 bytes per second (default: the\n"
+         "tracker's usual speed)",
+         &baud_s, NULL},
+        {"--faults", 0, "SPEC",
+         "drop=P,flip=P,dup=P,stuck=N@T,swap=P,cut=P,garbage=N@T,stall=S@T,\n"
+         "hangup=S@T,mute=NAME@T,seed=N",
+         &faults, NULL},
+        {"--link", 0, "PATH", "make PATH a symlink to the slave (kept across hang-ups)", &link,
+         NULL},
+        {"--record", 0, "OUT", "also write the stream bytes sent (after faults) to OUT",
+         &record_path, NULL},
+        {"--quiet", 0, NULL, "no summary on stderr", NULL, &quiet},
+        {"--help", 'h', NULL, "this text", NULL, NULL},
+    };
+    skc_opt_help_text(usage, sizeof usage, usage_head, options, SKC_OPT_N(options), NULL);
+    int n_pos = 0;
+    int rc_opt = skc_opt_parse("skelcal-rig", options, SKC_OPT_N(options), usage, argc, argv,
+                               &input, 1, &n_pos, "one INPUT only");
+    if (rc_opt)
+        return rc_opt < 0 ? 0 : rc_opt;
     if (!tracker || !input)
         return skc_cli_usage("skelcal-rig", usage, "--tracker and INPUT are required");
     drv = skc_driver_find(tracker);
