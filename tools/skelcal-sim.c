@@ -107,13 +107,22 @@ int main(int argc, char **argv)
     const char *stream = NULL;
     static char *args[256];
     int nargs = 0;
+    const struct skc_opt *stream_opt = skc_opt_find(skc_sim_options, skc_sim_n_options,
+                                                    "--stream");
     for (int i = 0; i < argc && nargs < 255; i++) {
-        if (!strcmp(argv[i], "--stream") && i + 1 < argc) {
-            stream = argv[++i];
-            continue;
+        if (!strcmp(argv[i], "--list-options")) {
+            skc_opt_list(stdout, skc_sim_options, skc_sim_n_options);
+            return 0;
         }
-        if (!strncmp(argv[i], "--stream=", 9)) {
-            stream = argv[i] + 9;
+        if (i > 0 && skc_opt_find(skc_sim_options, skc_sim_n_options, argv[i]) == stream_opt) {
+            if (argv[i][strlen(stream_opt->name)] == '=')
+                stream = argv[i] + strlen(stream_opt->name) + 1;
+            else if (i + 1 < argc)
+                stream = argv[++i];
+            else {
+                fprintf(stderr, "skelcal-sim: --stream needs a value\n");
+                return 2;
+            }
             continue;
         }
         args[nargs++] = argv[i];
@@ -127,9 +136,6 @@ int main(int argc, char **argv)
     }
     if (help) {
         skc_sim_cli_usage(stdout);
-        printf("\n  --stream TRACKER[:SCALE]  also write PREFIX.TRACKER: the take as a fob, fastrak\n"
-               "                            or liberty sends it (a raw capture, with .meta);\n"
-               "                            SCALE: the Flock of Birds' 36, 72 (default) or 144 in\n");
         return 0;
     }
     skc_status st = skc_sim_open(&sim, &cfg, err, sizeof err);

@@ -1,8 +1,13 @@
 #!/bin/sh
-# e2e: every program's --help and its man page's OPTIONS list the same
-# options, so neither can drift from the other.
+# e2e: every program's table of options (--list-options: the table its
+# command line is parsed by and its --help printed from) and its man page's
+# OPTIONS list the same options, so neither can drift from the other.
 set -eu
 . tests/e2e/lib.sh
+# the program's table of options
+from_table() {
+    "$BIN/$1" --list-options | sort -u
+}
 # options of the --help text: the words starting with -- (or -h) that open
 # an option line
 from_help() {
@@ -22,13 +27,17 @@ from_man() {
 for page in man/*.[18]; do
     prog=$(basename "$page" | sed 's/\.[18]$//')
     [ -x "$BIN/$prog" ] || fail "$page: no program $prog"
+    from_table "$prog" >"$tmp/$prog.table"
     from_help "$prog" >"$tmp/$prog.help"
     from_man "$page" >"$tmp/$prog.man"
-    [ -s "$tmp/$prog.help" ] || fail "$prog --help lists no options"
+    [ -s "$tmp/$prog.table" ] || fail "$prog --list-options lists no options"
     grep -q '^\.SH OPTIONS' "$page" || fail "$page has no OPTIONS section"
-    if ! cmp -s "$tmp/$prog.help" "$tmp/$prog.man"; then
-        diff "$tmp/$prog.help" "$tmp/$prog.man" | sed -n 's/^< /  only in --help: /p; s/^> /  only in the man page: /p' >&2
-        fail "$prog: --help and $page list different options"
+    if ! cmp -s "$tmp/$prog.table" "$tmp/$prog.man"; then
+        diff "$tmp/$prog.table" "$tmp/$prog.man" | sed -n 's/^< /  only in the table: /p; s/^> /  only in the man page: /p' >&2
+        fail "$prog: its table of options and $page list different options"
     fi
-    ok "$prog: --help and $page list the same $(wc -l <"$tmp/$prog.help") options"
+    # the help is printed from the table: a check of the printing
+    cmp -s "$tmp/$prog.table" "$tmp/$prog.help" ||
+        fail "$prog: --help does not show its table of options"
+    ok "$prog: its table of options, --help and $page list the same $(wc -l <"$tmp/$prog.table") options"
 done

@@ -11,56 +11,93 @@
 
 #include "skelcal/rot.h"
 
+/* skelcal-sim's options: its --help and --list-options come from here, and
+** the parser knows no other. */
+const struct skc_opt skc_sim_options[] = {
+    {NULL, 0, NULL, "motion and model:", NULL, NULL},
+    {"--model", 0, "human|linkage", "built-in body (default human; ignored for file motions)",
+     NULL, NULL},
+    {"--motion", 0, "M", "exercise (60 s), walk (30 s), a BVH file, or ASF,AMC files", NULL,
+     NULL},
+    {"--frames", 0, "N",
+     "frames to write (default: the motion's natural length;\n"
+     "the exercise repeats, files cannot be exceeded)",
+     NULL, NULL},
+    {"--rate", 0, "HZ", "frame rate (default 120, or the file's; files are resampled)", NULL,
+     NULL},
+    {"--seed", 0, "N", "seed of every random choice (default 1)", NULL, NULL},
+    {"--no-hinges", 0, NULL, "human: elbows and knees become 3-DOF ball joints", NULL, NULL},
+    {"--placement", 0, "random|nominal", "sensor placement on the bones (default random)", NULL,
+     NULL},
+    {"--mount", 0, "S:X,Y,Z[:RX,RY,RZ]",
+     "put sensor S at X,Y,Z m in its bone frame, rotated\n"
+     "by the rotation vector RX,RY,RZ degrees (repeatable)",
+     NULL, NULL},
+    {"--bones", 0, "A,B,...",
+     "file motions: the bones that carry sensors (the root\n"
+     "always does; default: every rotating bone with a child\n"
+     "or at least 8 cm long)",
+     NULL, NULL},
+    {"--scale", 0, "M",
+     "file motions: metres per file unit (BVH default 0.05644,\n"
+     "the CMU unit; ASF default from its :units length)",
+     NULL, NULL},
+    {"--file-rate", 0, "HZ", "file motions: the file's frame rate (AMC default 120)", NULL,
+     NULL},
+    {NULL, 0, NULL, "", NULL, NULL},
+    {NULL, 0, NULL, "tracker and body effects (default: none, the data are exact):", NULL, NULL},
+    {"--preset", 0, "exact|fob|suit",
+     "fob: --noise-pos 0.0018 --noise-rot 0.5 --quantize 36;\n"
+     "suit: fob plus --skin 3 and, for the human, --loose pelvis:15",
+     NULL, NULL},
+    {"--noise-pos", 0, "M", "Gaussian position noise, per-axis sigma in metres", NULL, NULL},
+    {"--noise-rot", 0, "DEG", "Gaussian orientation noise, per-axis sigma in degrees", NULL,
+     NULL},
+    {"--quantize", 0, "IN",
+     "14-bit tracker words: positions in steps of IN inches/8192,\n"
+     "quaternion components in steps of 1/8192 (0 = off)",
+     NULL, NULL},
+    {"--skin", 0, "MM",
+     "skin motion: sensor offsets wobble by up to MM mm with\n"
+     "the inboard joint's angles",
+     NULL, NULL},
+    {"--loose", 0, "S:MM[:D]",
+     "sensor S sits loosely (a battery pack): it shifts up to MM\n"
+     "mm and tilts 0.5 deg/mm as joint D turns (full at 90 deg;\n"
+     "default D: r_thigh for the human pelvis, else S's first child)",
+     NULL, NULL},
+    {"--hemisphere", 0, "H",
+     "+x|-x|+y|-y|+z|-z: report positions in that hemisphere of\n"
+     "the transmitter: a sensor on the far side reads -t",
+     NULL, NULL},
+    {"--transmitter", 0, "X,Y,Z", "transmitter position in the model's world, m (default 0,0,0)",
+     NULL, NULL},
+    {"--slip", 0, "S:T:MM[:DX,DY,DZ]",
+     "sensor S slips MM mm on its bone at time T s, in\n"
+     "direction DX,DY,DZ of its own frame (default random;\n"
+     "up to 8 slips)",
+     NULL, NULL},
+    {"--dropout", 0, "P", "each sample is missing with probability P", NULL, NULL},
+    {NULL, 0, NULL, "", NULL, NULL},
+    {"--stream", 0, "TRACKER[:SCALE]",
+     "also write PREFIX.TRACKER: the take as a fob, fastrak\n"
+     "or liberty sends it (a raw capture, with .meta);\n"
+     "SCALE: the Flock of Birds' 36, 72 (default) or 144 in",
+     NULL, NULL},
+    {"--out", 0, "PREFIX", "output prefix (required)", NULL, NULL},
+    {"--help", 'h', NULL, "this text", NULL, NULL},
+};
+const int skc_sim_n_options = SKC_OPT_N(skc_sim_options);
+
 void skc_sim_cli_usage(FILE *f)
 {
-    fputs(
-        "usage: skelcal-sim --model human|linkage --motion exercise|walk|FILE.bvh|FILE.asf,FILE.amc\n"
-        "                   [options] --out PREFIX\n"
-        "Writes PREFIX.csv (pose CSV v1) and PREFIX.truth.json (ground truth).\n"
-        "\n"
-        "motion and model:\n"
-        "  --model human|linkage   built-in body (default human; ignored for file motions)\n"
-        "  --motion M              exercise (60 s), walk (30 s), a BVH file, or ASF,AMC files\n"
-        "  --frames N              frames to write (default: the motion's natural length;\n"
-        "                          the exercise repeats, files cannot be exceeded)\n"
-        "  --rate HZ               frame rate (default 120, or the file's; files are resampled)\n"
-        "  --seed N                seed of every random choice (default 1)\n"
-        "  --no-hinges             human: elbows and knees become 3-DOF ball joints\n"
-        "  --placement random|nominal   sensor placement on the bones (default random)\n"
-        "  --mount S:X,Y,Z[:RX,RY,RZ]   put sensor S at X,Y,Z m in its bone frame, rotated\n"
-        "                          by the rotation vector RX,RY,RZ degrees (repeatable)\n"
-        "  --bones A,B,...         file motions: the bones that carry sensors (the root\n"
-        "                          always does; default: every rotating bone with a child\n"
-        "                          or at least 8 cm long)\n"
-        "  --scale M               file motions: metres per file unit (BVH default 0.05644,\n"
-        "                          the CMU unit; ASF default from its :units length)\n"
-        "  --file-rate HZ          file motions: the file's frame rate (AMC default 120)\n"
-        "\n"
-        "tracker and body effects (default: none, the data are exact):\n"
-        "  --preset exact|fob|suit fob: --noise-pos 0.0018 --noise-rot 0.5 --quantize 36;\n"
-        "                          suit: fob plus --skin 3 and, for the human, --loose pelvis:15\n"
-        "  --noise-pos M           Gaussian position noise, per-axis sigma in metres\n"
-        "  --noise-rot DEG         Gaussian orientation noise, per-axis sigma in degrees\n"
-        "  --quantize IN           14-bit tracker words: positions in steps of IN inches/8192,\n"
-        "                          quaternion components in steps of 1/8192 (0 = off)\n"
-        "  --skin MM               skin motion: sensor offsets wobble by up to MM mm with\n"
-        "                          the inboard joint's angles\n"
-        "  --loose S:MM[:D]        sensor S sits loosely (a battery pack): it shifts up to MM\n"
-        "                          mm and tilts 0.5 deg/mm as joint D turns (full at 90 deg;\n"
-        "                          default D: r_thigh for the human pelvis, else S's first child)\n"
-        "  --hemisphere H          +x|-x|+y|-y|+z|-z: report positions in that hemisphere of\n"
-        "                          the transmitter: a sensor on the far side reads -t\n"
-        "  --transmitter X,Y,Z     transmitter position in the model's world, m (default 0,0,0)\n"
-        "  --slip S:T:MM[:DX,DY,DZ]  sensor S slips MM mm on its bone at time T s, in\n"
-        "                          direction DX,DY,DZ of its own frame (default random;\n"
-        "                          up to 8 slips)\n"
-        "  --dropout P             each sample is missing with probability P\n"
-        "\n"
-        "  --out PREFIX            output prefix (required)\n"
-        "  -h, --help              this text\n"
-        "Exit status: 0 done, 1 runtime error (unreadable or bad file, write failure),\n"
-        "2 usage error. See skelcal-sim(1).\n",
-        f);
+    skc_opt_help(f, "usage: skelcal-sim --model human|linkage --motion exercise|walk|FILE.bvh|FILE.asf,FILE.amc\n"
+                    "                   [options] --out PREFIX\n"
+                    "Writes PREFIX.csv (pose CSV v1) and PREFIX.truth.json (ground truth).\n"
+                    "\n",
+                 skc_sim_options, skc_sim_n_options,
+                 "Exit status: 0 done, 1 runtime error (unreadable or bad file, write failure),\n"
+                 "2 usage error. See skelcal-sim(1).\n");
 }
 
 static int num(const char *s, double *v)
@@ -134,31 +171,20 @@ skc_status skc_sim_cli_parse(int argc, char **argv, struct skc_sim_config *cfg, 
     char preset[sizeof cfg->preset] = "exact";
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
-        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+        const struct skc_opt *hit;
+        const char *val;
+        int r = skc_opt_next(argc, argv, &i, skc_sim_options, skc_sim_n_options, &hit, &val, err,
+                             errlen);
+        if (r < 0)
+            return SKC_ERR_ARG;
+        if (r == 0)
+            USAGE("unexpected argument %s", a);
+        const char *opt = hit->name;
+        if (!strcmp(opt, "--help")) {
             *help = 1;
             return SKC_OK;
         }
-        if (strncmp(a, "--", 2) != 0)
-            USAGE("unexpected argument %s", a);
-        char opt[32];
-        const char *val = NULL;
-        const char *eq = strchr(a, '=');
-        size_t ol = eq ? (size_t)(eq - a) : strlen(a);
-        if (ol >= sizeof opt)
-            USAGE("unknown option %s", a);
-        memcpy(opt, a, ol);
-        opt[ol] = '\0';
-        int flag = !strcmp(opt, "--no-hinges");
-        if (flag) {
-            if (eq)
-                USAGE("--no-hinges takes no value");
-        } else if (eq) {
-            val = eq + 1;
-        } else if (i + 1 < argc) {
-            val = argv[++i];
-        } else {
-            USAGE("%s needs a value", opt);
-        }
+        int flag = !hit->arg;
         double v;
         if (flag) {
             cfg->hinges = 0;
@@ -307,8 +333,10 @@ skc_status skc_sim_cli_parse(int argc, char **argv, struct skc_sim_config *cfg, 
             snprintf(mp->sensor, sizeof mp->sensor, "%s", f[0]);
             mp->has_rot = nf == 3;
             cfg->nmounts++;
+        } else if (!strcmp(opt, "--stream")) {
+            USAGE("--stream is skelcal-sim's: it writes the configured take as a tracker sends it");
         } else {
-            USAGE("unknown option %s (see --help)", opt);
+            USAGE("%s: an option of the table the parser does not handle", opt);
         }
     }
     if (!cfg->motion[0])
