@@ -29,7 +29,9 @@
 **   seed=N          the fault generator's seed (default 1)
 **
 ** Exits 0 when the input is done and the reader has read every byte.
-**   exit 1 runtime failure, 2 usage; stopped by SIGINT or SIGTERM before
+**   exit 1 runtime failure, 2 usage, 3 nobody used the tracker for
+**   --idle-timeout seconds (no host byte, nothing read: a host that refused
+**   to start or died); stopped by SIGINT or SIGTERM before
 **   that, it cleans up and dies of the signal (shell status 130 or 143)
 */
 #define _XOPEN_SOURCE 600
@@ -50,6 +52,7 @@
 #include "options.h"
 #include "sim/rng.h"
 #include "skelcal/capture.h"
+#include "skelcal/config.h"
 #include "skelcal/csv.h"
 #include "skelcal/driver.h"
 #include "skelcal/frame.h"
@@ -213,6 +216,10 @@ static const struct skc_driver *drv;
 static struct pty pt = {-1, -1, ""};
 static int streaming, points;
 static volatile sig_atomic_t stop_flag; /* the signal that asked us to stop */
+/* The last sign of a host: a byte from it, a byte of ours read, or nothing
+** left for it to read while streaming (skc_cli_mono_s()). */
+static double last_activity;
+static uint64_t consumed; /* bytes of ours the reader has read */
 
 static void on_signal(int sig)
 {
@@ -271,6 +278,8 @@ static void serve_host(void)
 {
     uint8_t in[512], reply[1024];
     ssize_t n = read(pt.master, in, sizeof in);
+    if (n > 0)
+        last_activity = skc_cli_mono_s();
     for (ssize_t i = 0; i < n; i++) {
         size_t rl = 0;
         enum skc_dev_event ev = skc_device_host_byte(&dev, in[i], reply, sizeof reply, &rl);
@@ -313,13 +322,29 @@ static void pump(double t_until)
             if (pf.revents & POLLOUT)
                 flush_out();
         }
+        size_t pending = outq_len + unread(&pt);
+        uint64_t read_now = bytes_written - (pending - outq_len);
+        if (read_now > consumed || (streaming && pending == 0))
+            last_activity = skc_cli_mono_s();
+        consumed = read_now;
     } while (!stop_flag && skc_cli_mono_s() < t_until);
+}
+
+/* No sign of a host for timeout s (0: never): 1 after one line saying so. */
+static int given_up(double timeout)
+{
+    if (timeout <= 0 || skc_cli_mono_s() - last_activity <= timeout)
+        return 0;
+    fprintf(stderr, "skelcal-rig: %s: no host has %s for %g s; giving up (--idle-timeout)\n",
+            pt.path, streaming ? "read from the tracker" : "talked to the tracker", timeout);
+    return 1;
 }
 
 int main(int argc, char **argv)
 {
     const char *tracker = NULL, *rate_s = NULL, *scale_s = NULL, *faults = NULL, *link = NULL;
     const char *input = NULL, *baud_s = NULL, *record_path = NULL, *addr_s = NULL;
+    const char *idle_s = NULL;
     int fast = 0, raw = 0, quiet = 0;
     const struct skc_opt options[] = {
         {"--tracker", 0, "T", "fob, fastrak or liberty", &tracker, NULL},
@@ -349,6 +374,10 @@ int main(int argc, char **argv)
          NULL},
         {"--record", 0, "OUT", "also write the stream bytes sent (after faults) to OUT",
          &record_path, NULL},
+        {"--idle-timeout", 0, "S",
+         "give up (exit 3) when no host has talked to the tracker or\n"
+         "read from it for S seconds (default 60; 0: wait forever)",
+         &idle_s, NULL},
         {"--quiet", 0, NULL, "no summary on stderr", NULL, &quiet},
         {"--help", 'h', NULL, "this text", NULL, NULL},
     };
@@ -371,6 +400,10 @@ int main(int argc, char **argv)
         return skc_cli_usage("skelcal-rig", usage, "--scale %s: 36, 72 or 144", scale_s);
     if (baud_s && (!skc_cli_number(baud_s, &baud) || baud < 300))
         return skc_cli_usage("skelcal-rig", usage, "--baud %s: a line speed", baud_s);
+    double idle_timeout = SKC_RIG_IDLE_TIMEOUT_S;
+    if (idle_s && (!skc_cli_number(idle_s, &idle_timeout) || idle_timeout < 0))
+        return skc_cli_usage("skelcal-rig", usage, "--idle-timeout %s: seconds, 0 or more",
+                             idle_s);
     static char fault_buf[512];
     if (faults) {
         if (strlen(faults) >= sizeof fault_buf)
@@ -532,6 +565,8 @@ int main(int argc, char **argv)
         return 1;
     printf("%s\n", pt.path);
     fflush(stdout);
+    last_activity = skc_cli_mono_s();
+    int idle = 0;
 
     /* stream */
     size_t next_frame = 0, next_byte = 0;
@@ -539,6 +574,8 @@ int main(int argc, char **argv)
     double t_stream = -1.0, t0_take = raw ? 0.0 : frames[0].t;
     size_t raw_chunk = (size_t)fmax(1.0, baud / 10.0 / 100.0); /* 10 ms of line time */
     while (!stop_flag && (raw ? next_byte < data_len : next_frame < n_frames)) {
+        if ((idle = given_up(idle_timeout)) != 0)
+            break;
         if (!streaming && !points) {
             pump(skc_cli_mono_s() + 0.01);
             continue;
@@ -584,6 +621,7 @@ int main(int argc, char **argv)
         if (fl.stall_t >= 0 && !fl.stall_done && take_t >= fl.stall_t) {
             fl.stall_done = 1;
             pump(skc_cli_mono_s() + fl.stall_s);
+            last_activity = skc_cli_mono_s(); /* our silence, not the host's */
             t_stream += fl.stall_s;
         }
         if (fl.hangup_t >= 0 && !fl.hangup_done && take_t >= fl.hangup_t) {
@@ -594,6 +632,7 @@ int main(int argc, char **argv)
             struct timespec ts = {(time_t)fl.hangup_s,
                                   (long)((fl.hangup_s - floor(fl.hangup_s)) * 1e9)};
             nanosleep(&ts, NULL);
+            last_activity = skc_cli_mono_s();
             if (pty_open(&pt, link) != 0 || skc_device_init(&dev, tracker, &dopts) != SKC_OK)
                 return 1;
             skc_device_power_on(&dev);
@@ -666,8 +705,10 @@ int main(int argc, char **argv)
     }
     /* done: wait until the reader has everything, then hang up */
     double give_up = skc_cli_mono_s() + 60.0;
-    while (!stop_flag && (outq_len || unread(&pt)) && skc_cli_mono_s() < give_up)
+    while (!idle && !stop_flag && (outq_len || unread(&pt)) && skc_cli_mono_s() < give_up) {
         pump(skc_cli_mono_s() + 0.02);
+        idle = given_up(idle_timeout);
+    }
     pump(skc_cli_mono_s() + 0.05);
     if (!quiet)
         fprintf(stderr,
@@ -680,7 +721,7 @@ int main(int argc, char **argv)
                 (unsigned long long)fl.stuck, (unsigned long long)fl.swapped,
                 (unsigned long long)fl.cut_records, (unsigned long long)fl.injected,
                 unread(&pt) ? " (reader did not read everything)" : "");
-    int left = unread(&pt) != 0;
+    int left = unread(&pt) != 0 || idle;
     if (record && fclose(record) != 0)
         left = 1;
     pty_close(&pt);
@@ -694,5 +735,5 @@ int main(int argc, char **argv)
         signal(stop_flag, SIG_DFL);
         raise(stop_flag);
     }
-    return left ? 1 : 0;
+    return idle ? 3 : left ? 1 : 0;
 }

@@ -318,6 +318,13 @@
 #define SKC_SLIP_STABLE_SOLVES 3
 #endif
 
+/* skelcal-rig's --idle-timeout default, s: longer than skelcald's longest
+** reconnect backoff (10 s) several times over, so a host that is only
+** reconnecting is never given up on. */
+#ifndef SKC_RIG_IDLE_TIMEOUT_S
+#define SKC_RIG_IDLE_TIMEOUT_S 60.0
+#endif
+
 /* The end-of-take look-back (tools/replay.c): blocks of frames kept per joint
 ** (a longer take merges them in pairs); a segment shorter than MIN_SIDE_S is no
 ** segment; a step under MIN_M is skin motion; each joint's step within AGREE

@@ -219,6 +219,35 @@ fi
 expect 2 "$tmp/9.err" "skelcald: --bvh $tmp: a directory, not a file" \
     "$BIN/skelcald" --port "$tmp/no-such-tty" --tracker fob --capture "$tmp/c9" --bvh "$tmp" --retries 0
 ok "9: 19 Liberty sensors, 15 Fastrak stations, an output that cannot be written: exit 2 at start"
+# a daemon that refuses to start never opens the rig's pty: the rig gives up
+# after --idle-timeout (exit 3, one line), not waiting for a reader forever
+start_rig "$tmp/tty9" --tracker fob --idle-timeout 2 "$walk"
+expect 2 "$tmp/9.err" "skelcald: --scale 50: 36, 72 or 144" \
+    "$BIN/skelcald" --port "$tmp/tty9" --tracker fob --scale 50 --retries 0
+rc=0
+wait_for "$rig_pid" 60 || rc=$?
+[ "$rc" = 3 ] || fail "the rig nobody talked to: exit $rc, not 3"
+grep -qF "no host has talked to the tracker for 2 s; giving up (--idle-timeout)" "$tmp/rig.err" ||
+    fail "the rig's line: $(cat "$tmp/rig.err")"
+[ -e "$tmp/tty9" ] && fail "the idle rig left its link"
+# a host that stops reading mid-take: the rig gives up too
+start_rig "$tmp/tty9" --tracker fob --idle-timeout 2 "$walk"
+"$BIN/skelcald" --port "$tmp/tty9" --tracker fob --retries 0 >"$tmp/9d.out" 2>"$tmp/9d.err" &
+d9=$!
+i=0
+until grep -q "event=device_up" "$tmp/9d.out"; do
+    i=$((i + 1))
+    [ $i -gt 400 ] && fail "the daemon did not come up"
+    sleep 0.05
+done
+kill -9 "$d9"
+wait "$d9" 2>/dev/null || true
+rc=0
+wait_for "$rig_pid" 60 || rc=$?
+[ "$rc" = 3 ] || fail "the rig nobody reads: exit $rc, not 3"
+grep -qF "no host has read from the tracker for 2 s; giving up (--idle-timeout)" "$tmp/rig.err" ||
+    fail "the rig's line: $(cat "$tmp/rig.err")"
+ok "9: a daemon refusing to start, or killed mid-take: the rig gives up after --idle-timeout, exit 3"
 
 # ---- 10. a status line longer than the limit stays logfmt -----------------
 long=$(awk 'BEGIN { for (i = 0; i < 9; i++) { printf "/a b c d e f g h"; for (k = 0; k < 180; k++) printf "x" } }')
