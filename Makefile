@@ -115,10 +115,10 @@ BENCHES = $(BUILD)/bench/core $(BUILD)/bench/peers $(BUILD)/bench/load \
 $(eval $(call program,$(BUILD)/bench/core,tools/bench/core $(BENCHLIB) tools/sim/rng,$(LIBLAPACKE)))
 $(eval $(call program,$(BUILD)/bench/peers,tools/bench/peers $(BENCHLIB) $(SIM),$(LIBLAPACKE)))
 $(eval $(call program,$(BUILD)/bench/load,tools/bench/load $(BENCHLIB) tools/sim/rng,$(LIBLAPACKE)))
-$(eval $(call program,$(BUILD)/bench/latency,tools/bench/latency tools/bench/measure $(TOOLS) $(SIM)))
+$(eval $(call program,$(BUILD)/bench/latency,tools/bench/latency tools/bench/measure tools/bench/tracker $(TOOLS) $(SIM)))
 $(eval $(call program,$(BUILD)/bench/slip,tools/bench/slip tools/bench/measure $(SIM)))
 $(eval $(call program,$(BUILD)/bench/accuracy,tools/accuracy/accuracy $(ACCURACY) $(SIM)))
-$(eval $(call program,$(BUILD)/bench/soak,tools/bench/soak tools/bench/measure $(TOOLS) $(SIM)))
+$(eval $(call program,$(BUILD)/bench/soak,tools/bench/soak tools/bench/measure tools/bench/tracker $(TOOLS) $(SIM)))
 
 .PHONY: all test unit e2e sanitize test-float bench bench-accuracy soak install uninstall clean deps \
         check-nomalloc check-layers test-small test-robust test-faults interop

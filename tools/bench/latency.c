@@ -75,6 +75,7 @@
 #include <unistd.h>
 
 #include "measure.h"
+#include "tracker.h"
 #include "cli.h"
 #include "sim/gen.h"
 #include "skelcal/driver.h"
@@ -181,13 +182,15 @@ static long long capture_size(void)
 
 /* ---- the stream ---------------------------------------------------------- */
 
-static int streaming;
+static uint8_t outq[1 << 22]; /* 6 s of stream: a daemon that stops reading */
+static struct skc_bench_tracker tr = {.q = outq, .cap = sizeof outq, .io_fd = -1,
+                                      .rchar_base = -1, .n_point = STATIONS};
 static double t_last[NFR]; /* when frame k's last byte went into the pty */
 static uint64_t cum[NFR];  /* stream bytes through frame k */
 static int written, stamped;
 static double t_read[NFR], t_acc[NFR];
 static int n_read, n_acc;
-static long long rchar_base = -1, cap_last;
+static long long cap_last;
 static double cap_lat[NFR];
 static int n_cap, n_cap_late;
 static uint64_t checks, look_gaps;
@@ -229,7 +232,7 @@ static void observe(void)
     }
     if (n_read < written) {
         long long r = skc_measure_rchar(io_fd);
-        while (r >= 0 && n_read < written && (uint64_t)(r - rchar_base) >= cum[n_read])
+        while (r >= 0 && n_read < written && (uint64_t)(r - tr.rchar_base) >= cum[n_read])
             t_read[n_read++] = t0;
     }
     if (n_acc < n_read) {
@@ -307,63 +310,24 @@ static int read_status(void)
     }
 }
 
-static struct skc_device dev;
-static uint8_t outq[1 << 22]; /* 6 s of stream: a daemon that stops reading */
-static size_t outq_len;
-
-static uint64_t stream_sent; /* stream bytes into the pty so far */
+static uint64_t lost; /* bytes that did not fit in outq */
 
 static void flush_out(void)
 {
-    while (outq_len) {
-        ssize_t w = write(master, outq, outq_len);
-        if (w <= 0)
-            break;
-        memmove(outq, outq + w, outq_len - (size_t)w);
-        outq_len -= (size_t)w;
-        if (streaming)
-            stream_sent += (uint64_t)w;
-    }
+    skc_bench_tracker_flush(&tr);
     /* a frame's last byte is out: its time (the pty was full when it was sent) */
     if (stamped < written) {
         double now = skc_measure_now_s();
-        while (stamped < written && cum[stamped] <= stream_sent)
+        while (stamped < written && cum[stamped] <= tr.sent)
             t_last[stamped++] = now;
     }
 }
 
-static uint64_t lost; /* bytes that did not fit in outq */
-
-static void queue(const uint8_t *b, size_t n)
-{
-    if (n > sizeof outq - outq_len) {
-        lost += n - (sizeof outq - outq_len);
-        n = sizeof outq - outq_len;
-    }
-    memcpy(outq + outq_len, b, n);
-    outq_len += n;
-}
-
+/* The host's bytes; a POINT before the stream gets frame 0, not counted (the
+** host flushes it). */
 static void serve_host(void)
 {
-    uint8_t in[512], reply[1024];
-    ssize_t n = read(master, in, sizeof in);
-    for (ssize_t i = 0; i < n; i++) {
-        size_t rl = 0;
-        enum skc_dev_event ev = skc_device_host_byte(&dev, in[i], reply, sizeof reply, &rl);
-        if (rl)
-            queue(reply, rl);
-        if (ev == SKC_DEV_STREAM_ON && !streaming) {
-            streaming = 1;
-            rchar_base = skc_measure_rchar(io_fd); /* the start-up's reads are all done */
-        } else if (ev == SKC_DEV_POINT && !streaming) {
-            /* a single record set before the stream (the host stopping any
-            ** old stream): frame 0, not counted; the host flushes it */
-            uint8_t rec[256];
-            for (int s = 0; s < STATIONS; s++)
-                queue(rec, skc_device_encode(&dev, &take[0][s], rec, sizeof rec));
-        }
-    }
+    skc_bench_tracker_serve(&tr);
     flush_out();
 }
 
@@ -372,11 +336,11 @@ static void send_frame(int k)
     uint8_t buf[STATIONS * 128];
     size_t len = 0;
     for (int s = 0; s < STATIONS; s++)
-        len += skc_device_encode(&dev, &take[k][s], buf + len, sizeof buf - len);
+        len += skc_device_encode(&tr.dev, &take[k][s], buf + len, sizeof buf - len);
     cum[k] = (k ? cum[k - 1] : 0) + len;
     t_last[k] = (double)NAN; /* stamped when its last byte is out (flush_out) */
     written = k + 1;
-    queue(buf, len);
+    lost += len - skc_bench_tracker_queue(&tr, buf, len);
     flush_out();
 }
 
@@ -444,7 +408,7 @@ static void watch_open(void)
 {
     char path[64];
     snprintf(path, sizeof path, "/proc/%d/io", (int)daemon_pid);
-    io_fd = open(path, O_RDONLY);
+    io_fd = tr.io_fd = open(path, O_RDONLY);
     snprintf(path, sizeof path, "/proc/%d/syscall", (int)daemon_pid);
     sc_fd = open(path, O_RDONLY);
 }
@@ -457,7 +421,7 @@ static void watch_close(void)
         close(sc_fd);
     if (cap_fd >= 0)
         close(cap_fd);
-    io_fd = sc_fd = cap_fd = -1;
+    io_fd = sc_fd = cap_fd = tr.io_fd = -1;
 }
 
 /* Stream nframes at the tracker's rate once the reader is ready (the daemon:
@@ -465,7 +429,7 @@ static void watch_close(void)
 static void run_stream(int with_daemon, int nframes)
 {
     written = stamped = n_read = n_acc = n_cap = n_cap_late = 0;
-    stream_sent = 0;
+    tr.sent = 0;
     checks = look_gaps = 0;
     check_time = look_gap = last_look = 0.0;
     cap_last = 0;
@@ -474,30 +438,30 @@ static void run_stream(int with_daemon, int nframes)
     if (!with_daemon) {
         while (!skc_measure_in_poll(sc_fd) && skc_measure_now_s() - t_start < 5.0)
             usleep(1000);
-        rchar_base = skc_measure_rchar(io_fd);
-        streaming = 1;
+        tr.rchar_base = skc_measure_rchar(io_fd);
+        tr.streaming = 1;
     }
     for (;;) {
         double now = skc_measure_now_s();
-        if (!streaming && now - t_start > 20.0) {
+        if (!tr.streaming && now - t_start > 20.0) {
             printf("bench_latency: the daemon did not start the stream within 20 s\n");
             break;
         }
-        if (streaming && t0_stream == 0.0)
+        if (tr.streaming && t0_stream == 0.0)
             t0_stream = now + 0.01;
-        if (streaming && written < nframes && now >= t0_stream + written / RATE_HZ) {
+        if (tr.streaming && written < nframes && now >= t0_stream + written / RATE_HZ) {
             send_frame(written);
             continue;
         }
         int pending = n_acc < written;
         double wait = 0.01;
-        if (streaming && written < nframes)
+        if (tr.streaming && written < nframes)
             wait = fmin(wait, t0_stream + written / RATE_HZ - now);
         if (pending)
             wait = 0.0; /* spin: look again at once */
         if (wait < 0)
             wait = 0;
-        struct pollfd pf[2] = {{master, (short)(POLLIN | (outq_len ? POLLOUT : 0)), 0},
+        struct pollfd pf[2] = {{master, (short)(POLLIN | (skc_bench_tracker_pending(&tr) ? POLLOUT : 0)), 0},
                                {status_fd, POLLIN, 0}};
         struct timespec ts = {(time_t)wait, (long)((wait - floor(wait)) * 1e9)};
         int r = ppoll(pf, eof ? 1 : 2, &ts, NULL);
@@ -507,7 +471,7 @@ static void run_stream(int with_daemon, int nframes)
             serve_host();
         if (r > 0 && (pf[0].revents & POLLOUT))
             flush_out();
-        if (streaming && n_acc < written)
+        if (tr.streaming && n_acc < written)
             observe();
         double late = skc_measure_now_s() - t0_stream - nframes / RATE_HZ;
         if (written == nframes && (n_acc == nframes || late > 5.0))
@@ -557,6 +521,7 @@ int main(int argc, char **argv)
     if (!mkdtemp(work))
         die("mkdtemp");
     make_take();
+    tr.point = take[0]; /* a POINT before the stream: frame 0 */
     struct skc_driver_opts o = {0};
     o.n_sensors = STATIONS;
     int st = 0;
@@ -572,9 +537,10 @@ int main(int argc, char **argv)
            STATIONS, RATE_HZ, STREAM_S, load);
 
     /* the baseline: a reader that does nothing, on the same kind of pty */
-    if (skc_device_init(&dev, "liberty", &o) != SKC_OK)
+    if (skc_device_init(&tr.dev, "liberty", &o) != SKC_OK)
         die("liberty device");
     pty_open();
+    tr.master = master;
     spawn_baseline();
     watch_open();
     capture[0] = '\0';
@@ -585,12 +551,12 @@ int main(int argc, char **argv)
     b_gap = look_gaps ? look_gap / (double)look_gaps : 0.0;
 
     /* the daemon */
-    if (skc_device_init(&dev, "liberty", &o) != SKC_OK)
+    if (skc_device_init(&tr.dev, "liberty", &o) != SKC_OK)
         die("liberty device");
-    streaming = 0;
-    outq_len = 0;
+    skc_bench_tracker_reset(&tr);
     snprintf(capture, sizeof capture, "%s/capture.raw", work);
     pty_open();
+    tr.master = master;
     spawn(prog);
     watch_open();
     run_stream(1, NFR);

@@ -48,6 +48,7 @@
 #include <unistd.h>
 
 #include "measure.h"
+#include "tracker.h"
 #include "cli.h"
 #include "sim/gen.h"
 #include "skelcal/driver.h"
@@ -144,39 +145,9 @@ static struct mem proc_mem(void)
 
 /* ---- the stream ---------------------------------------------------------- */
 
-static struct skc_device dev;
-static int streaming;
 static uint8_t outq[OUTQ];
-static size_t outq_len, outq_off;
-static uint64_t sent;  /* stream bytes into the pty */
+static struct skc_bench_tracker tr = {.q = outq, .cap = OUTQ, .io_fd = -1, .rchar_base = -1};
 static uint64_t queued; /* stream bytes encoded */
-
-static void queue(const uint8_t *b, size_t n)
-{
-    if (outq_off && outq_off == outq_len)
-        outq_off = outq_len = 0;
-    if (outq_len + n > OUTQ) {
-        memmove(outq, outq + outq_off, outq_len - outq_off);
-        outq_len -= outq_off;
-        outq_off = 0;
-    }
-    if (outq_len + n > OUTQ)
-        die("output queue full");
-    memcpy(outq + outq_len, b, n);
-    outq_len += n;
-}
-
-static void flush_out(void)
-{
-    while (outq_off < outq_len) {
-        ssize_t w = write(master, outq + outq_off, outq_len - outq_off);
-        if (w <= 0)
-            return;
-        outq_off += (size_t)w;
-        if (streaming)
-            sent += (uint64_t)w;
-    }
-}
 
 static void encode_frame(uint64_t k)
 {
@@ -188,30 +159,11 @@ static void encode_frame(uint64_t k)
         struct skc_sample s;
         skc_sim_sample(&fr, i, &s);
         s.time_s = (double)k / RATE_HZ; /* the take's own clock: frames wrap in the file */
-        len += skc_device_encode(&dev, &s, buf + len, sizeof buf - len);
+        len += skc_device_encode(&tr.dev, &s, buf + len, sizeof buf - len);
     }
-    queue(buf, len);
+    if (skc_bench_tracker_queue(&tr, buf, len) < len)
+        die("output queue full");
     queued += len;
-}
-
-static long long rchar_base = -1;
-
-static void serve_host(void)
-{
-    uint8_t in[512], reply[1024];
-    ssize_t n = read(master, in, sizeof in);
-    for (ssize_t i = 0; i < n; i++) {
-        size_t rl = 0;
-        enum skc_dev_event ev = skc_device_host_byte(&dev, in[i], reply, sizeof reply, &rl);
-        if (rl)
-            queue(reply, rl);
-        if (ev == SKC_DEV_STREAM_ON && !streaming) {
-            flush_out(); /* replies before the stream are not stream bytes */
-            streaming = 1;
-            rchar_base = skc_measure_rchar(io_fd);
-        }
-    }
-    flush_out();
 }
 
 /* ---- the status file ------------------------------------------------------- */
@@ -359,9 +311,10 @@ int main(int argc, char **argv)
 
     struct skc_driver_opts o = {0};
     o.n_sensors = SENSORS;
-    if (skc_device_init(&dev, "liberty", &o) != SKC_OK)
+    if (skc_device_init(&tr.dev, "liberty", &o) != SKC_OK)
         die("liberty device");
     pty_open();
+    tr.master = master;
     pid = fork();
     if (pid < 0)
         die("fork");
@@ -382,6 +335,7 @@ int main(int argc, char **argv)
     sc_fd = open(path, O_RDONLY);
     if (io_fd < 0 || sc_fd < 0)
         die("cannot watch the daemon through /proc");
+    tr.io_fd = io_fd;
 
     char load[64];
     skc_measure_load(load, sizeof load);
@@ -393,13 +347,14 @@ int main(int argc, char **argv)
 
     /* start-up: the daemon configures the tracker */
     double t_begin = skc_measure_now_s();
-    while (!streaming) {
-        struct pollfd pf = {master, (short)(POLLIN | (outq_off < outq_len ? POLLOUT : 0)), 0};
+    while (!tr.streaming) {
+        struct pollfd pf = {master, (short)(POLLIN | (skc_bench_tracker_pending(&tr) ? POLLOUT : 0)),
+                            0};
         if (poll(&pf, 1, 100) > 0) {
             if (pf.revents & POLLIN)
-                serve_host();
+                skc_bench_tracker_serve(&tr);
             if (pf.revents & POLLOUT)
-                flush_out();
+                skc_bench_tracker_flush(&tr);
         }
         int st;
         if (waitpid(pid, &st, WNOHANG) == pid) {
@@ -422,17 +377,17 @@ int main(int argc, char **argv)
     double t0 = skc_measure_now_s();
 
     /* the stream, as fast as the pty takes it */
-    while (k < frames || outq_off < outq_len) {
-        while (k < frames && outq_len - outq_off < OUTQ / 2) {
+    while (k < frames || skc_bench_tracker_pending(&tr)) {
+        while (k < frames && skc_bench_tracker_pending(&tr) < OUTQ / 2) {
             encode_frame(k++);
             if (k == 1)
                 bytes_per_frame = queued;
         }
-        flush_out();
+        skc_bench_tracker_flush(&tr);
         long long r = -1;
         if (m_minute.rss_kb < 0 || tenth < TENTHS) {
             r = skc_measure_rchar(io_fd);
-            uint64_t done = r >= rchar_base ? (uint64_t)(r - rchar_base) : 0;
+            uint64_t done = r >= tr.rchar_base ? (uint64_t)(r - tr.rchar_base) : 0;
             if (m_minute.rss_kb < 0 && done >= MINUTE_FRAMES * bytes_per_frame)
                 m_minute = proc_mem();
             uint64_t next = (uint64_t)(tenth + 1) * frames / TENTHS * bytes_per_frame;
@@ -444,7 +399,7 @@ int main(int argc, char **argv)
         }
         struct pollfd pf = {master, (short)(POLLIN | POLLOUT), 0};
         if (poll(&pf, 1, 100) > 0 && (pf.revents & POLLIN))
-            serve_host();
+            skc_bench_tracker_serve(&tr);
         int st;
         if (waitpid(pid, &st, WNOHANG) == pid) {
             fprintf(stderr, "soak: the daemon exited during the stream (frame %llu)\n",
@@ -460,7 +415,7 @@ int main(int argc, char **argv)
         int unread = 0;
         ioctl(slave, FIONREAD, &unread);
         long long r = skc_measure_rchar(io_fd);
-        if (unread == 0 && r >= 0 && (uint64_t)(r - rchar_base) >= sent && skc_measure_in_poll(sc_fd))
+        if (unread == 0 && r >= 0 && (uint64_t)(r - tr.rchar_base) >= tr.sent && skc_measure_in_poll(sc_fd))
             break;
         if (skc_measure_now_s() > give_up) {
             fprintf(stderr, "soak: the daemon did not read everything within 120 s\n");
@@ -517,7 +472,7 @@ int main(int argc, char **argv)
            "limit 1024");
     printf("\n");
     printf("%-44s %12llu\n", "frames sent", (unsigned long long)frames);
-    printf("%-44s %12llu\n", "stream bytes sent", (unsigned long long)sent);
+    printf("%-44s %12llu\n", "stream bytes sent", (unsigned long long)tr.sent);
     printf("%-44s %12lld  (%.3f %% of those sent)\n", "frames accumulated (daemon)", acc,
            100.0 * frac);
     printf("%-44s %12lld\n", "bad records (parser)", s.bad_records);
@@ -540,7 +495,7 @@ int main(int argc, char **argv)
     printf("%-44s %9.1f s\n", "wall: read and accumulated", t_done);
     printf("%-44s %9.1f s\n", "wall: daemon exited (final solve, report)", t_exit);
     printf("%-44s %9.0f frames/s  (%.1f MB/s, %.0f x real time)\n", "throughput",
-           (double)frames / t_done, (double)sent / t_done / 1e6,
+           (double)frames / t_done, (double)tr.sent / t_done / 1e6,
            (double)frames / RATE_HZ / t_done);
     printf("%-44s %9.1f s user + %.1f s system (%.1f us per frame)\n", "daemon CPU", cpu_u, cpu_s,
            1e6 * (cpu_u + cpu_s) / (double)frames);
