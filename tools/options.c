@@ -159,40 +159,40 @@ int skc_opt_next(int argc, char **argv, int *i, const struct skc_opt *t, int n,
     return 1;
 }
 
-int skc_opt_parse(const char *prog, const struct skc_opt *t, int n, const char *help_text,
-                  int argc, char **argv, const char **pos, int max_pos, int *n_pos,
-                  const char *too_many)
+int skc_opt_parse(const struct skc_opt_prog *p, const struct skc_opt *t, int n, int argc,
+                  char **argv, const char **pos, int max_pos, int *n_pos)
 {
     char err[256];
+    skc_opt_help_text(p->usage, p->cap, p->head, t, n, p->tail);
     *n_pos = 0;
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--list-options") == 0) {
             skc_opt_list(stdout, t, n);
-            return -1;
+            return 0;
         }
         const struct skc_opt *o;
         const char *v;
         int r = skc_opt_next(argc, argv, &i, t, n, &o, &v, err, sizeof err);
         if (r < 0) {
-            fprintf(stderr, "%s: %s\n\n%s", prog, err, help_text);
+            fprintf(stderr, "%s: %s\n\n%s", p->name, err, p->usage);
             return 2;
         }
         if (r == 0) {
             if (*n_pos >= max_pos) {
-                fprintf(stderr, "%s: %s: %s\n\n%s", prog, too_many, argv[i], help_text);
+                fprintf(stderr, "%s: %s: %s\n\n%s", p->name, p->too_many, argv[i], p->usage);
                 return 2;
             }
             pos[(*n_pos)++] = argv[i];
             continue;
         }
         if (strcmp(o->name, "--help") == 0) {
-            fputs(help_text, stdout);
-            return -1;
+            fputs(p->usage, stdout);
+            return 0;
         }
         if (o->value)
             *o->value = v;
         if (o->set)
             *o->set = 1;
     }
-    return 0;
+    return SKC_OPT_GO;
 }

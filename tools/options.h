@@ -39,13 +39,25 @@ const struct skc_opt *skc_opt_find(const struct skc_opt *t, int n, const char *a
 int skc_opt_next(int argc, char **argv, int *i, const struct skc_opt *t, int n,
                  const struct skc_opt **hit, const char **value, char *err, size_t errlen);
 
-/* The whole command line by the table: values and flags into their places,
-** the other arguments into pos[] (at most max_pos; one more: "prog: <too_many>: ARG").
-** --help (or -h when the table has it) prints help to stdout and
-** --list-options the names: -1, the program exits 0. A usage error: "prog:
-** <what>" and help on stderr, 2. Otherwise 0. */
-int skc_opt_parse(const char *prog, const struct skc_opt *t, int n, const char *help, int argc,
-                  char **argv, const char **pos, int max_pos, int *n_pos, const char *too_many);
+/* A program's command line: its name, the help's text before and after the
+** options (either NULL), where its help text is made (usage, cap bytes: for
+** the usage errors found after parsing), and what to say when there are more
+** arguments than it takes. */
+struct skc_opt_prog {
+    const char *name, *head, *tail, *too_many;
+    char *usage;
+    size_t cap;
+};
+
+/* Parse argv by the table: the help text made in p->usage first; values and
+** flags into their places, the other arguments into pos[] (at most max_pos;
+** one more: "prog: <too_many>: ARG"). Returns SKC_OPT_GO to go on, else the
+** program's exit status: 0 after --help (or -h when the table has it) printed
+** the help on stdout or --list-options the table's names, 2 after a usage
+** error ("prog: <what>" and the help on stderr). */
+#define SKC_OPT_GO (-1)
+int skc_opt_parse(const struct skc_opt_prog *p, const struct skc_opt *t, int n, int argc,
+                  char **argv, const char **pos, int max_pos, int *n_pos);
 
 #define SKC_OPT_N(t) ((int)(sizeof(t) / sizeof((t)[0])))
 

@@ -47,6 +47,8 @@ static const char usage_tail[] =
     "NO_COLOR set: no colour. Exit status: 0 done, 1 the input cannot be opened\n"
     "or read, 2 usage.\n";
 static char usage[4096]; /* usage_head, the option table, usage_tail */
+static const struct skc_opt_prog cmdline = {
+    "skelcal-console", usage_head, usage_tail, "one SOURCE only", usage, sizeof usage};
 
 static volatile sig_atomic_t stop_flag;
 static void on_signal(int sig)
@@ -211,12 +213,10 @@ int main(int argc, char **argv)
         {"--width", 0, "N", "plain text: columns (default $COLUMNS, else 80)", &width_s, NULL},
         {"--help", 'h', NULL, "this text", NULL, NULL},
     };
-    skc_opt_help_text(usage, sizeof usage, usage_head, options, SKC_OPT_N(options), usage_tail);
     int n_pos = 0;
-    int rc_opt = skc_opt_parse("skelcal-console", options, SKC_OPT_N(options), usage, argc, argv,
-                               &in, 1, &n_pos, "one SOURCE only");
-    if (rc_opt)
-        return rc_opt < 0 ? 0 : rc_opt;
+    int rc_opt = skc_opt_parse(&cmdline, options, SKC_OPT_N(options), argc, argv, &in, 1, &n_pos);
+    if (rc_opt != SKC_OPT_GO)
+        return rc_opt;
     double interval = -1, width = -1;
     if (interval_s && (!skc_cli_number(interval_s, &interval) || interval < 0.05 ||
                        interval > 60))

@@ -30,6 +30,8 @@ static const char usage_head[] =
     "\n";
 static const char usage_tail[] = "\nExit status: 0 written, 1 failure, 2 usage.\n";
 static char usage[4096]; /* usage_head, the option table, usage_tail */
+static const struct skc_opt_prog cmdline = {
+    "skelcal-plot", usage_head, usage_tail, "too many arguments", usage, sizeof usage};
 
 #define MAX_JOINTS 64
 #define GQ_MAX 8800 /* a quoted path or title */
@@ -113,13 +115,11 @@ int main(int argc, char **argv)
         {"--bins", 0, "N", "histogram bins (default 40)", &bins_s, NULL},
         {"--help", 'h', NULL, "this text", NULL, NULL},
     };
-    skc_opt_help_text(usage, sizeof usage, usage_head, options, SKC_OPT_N(options), usage_tail);
     const char *pos[2] = {NULL, NULL};
     int n_pos = 0;
-    int rc_opt = skc_opt_parse("skelcal-plot", options, SKC_OPT_N(options), usage, argc, argv,
-                               pos, 2, &n_pos, "too many arguments");
-    if (rc_opt)
-        return rc_opt < 0 ? 0 : rc_opt;
+    int rc_opt = skc_opt_parse(&cmdline, options, SKC_OPT_N(options), argc, argv, pos, 2, &n_pos);
+    if (rc_opt != SKC_OPT_GO)
+        return rc_opt;
     in = pos[0];
     dir = pos[1];
     if (!in || !dir)

@@ -64,6 +64,8 @@ static const char usage_head[] =
     "pseudo-terminal, behaving like the tracker: prints the slave path first.\n"
     "\n";
 static char usage[8192]; /* usage_head and the option table */
+static const struct skc_opt_prog cmdline = {
+    "skelcal-rig", usage_head, NULL, "one INPUT only", usage, sizeof usage};
 
 /* ---- the take: frames of the input ------------------------------------- */
 
@@ -381,12 +383,10 @@ int main(int argc, char **argv)
         {"--quiet", 0, NULL, "no summary on stderr", NULL, &quiet},
         {"--help", 'h', NULL, "this text", NULL, NULL},
     };
-    skc_opt_help_text(usage, sizeof usage, usage_head, options, SKC_OPT_N(options), NULL);
     int n_pos = 0;
-    int rc_opt = skc_opt_parse("skelcal-rig", options, SKC_OPT_N(options), usage, argc, argv,
-                               &input, 1, &n_pos, "one INPUT only");
-    if (rc_opt)
-        return rc_opt < 0 ? 0 : rc_opt;
+    int rc_opt = skc_opt_parse(&cmdline, options, SKC_OPT_N(options), argc, argv, &input, 1, &n_pos);
+    if (rc_opt != SKC_OPT_GO)
+        return rc_opt;
     if (!tracker || !input)
         return skc_cli_usage("skelcal-rig", usage, "--tracker and INPUT are required");
     drv = skc_driver_find(tracker);

@@ -37,6 +37,8 @@ static const char usage_tail[] =
     "Exit status: 0 solved, 1 failure (input, no frames, writing), 2 usage, or\n"
     "the take's sensors are not the --skeleton's.\n";
 static char usage[8192]; /* usage_head, the option table, usage_tail */
+static const struct skc_opt_prog cmdline = {
+    "skelcal-solve", usage_head, usage_tail, "too many INPUTs", usage, sizeof usage};
 
 /* The root as soon as its sensor is named (a CSV names them as rows come):
 ** the solves inside the stream orient the tree as the daemon's do. */
@@ -245,12 +247,10 @@ int main(int argc, char **argv)
         {"--quiet", 0, NULL, "no table on stdout", NULL, &quiet},
         {"--help", 'h', NULL, "this text", NULL, NULL},
     };
-    skc_opt_help_text(usage, sizeof usage, usage_head, options, SKC_OPT_N(options), usage_tail);
-    int rc_opt = skc_opt_parse("skelcal-solve", options, SKC_OPT_N(options), usage, argc, argv, inputs,
-                               (int)(sizeof inputs / sizeof inputs[0]), &n_inputs,
-                               "too many INPUTs");
-    if (rc_opt)
-        return rc_opt < 0 ? 0 : rc_opt;
+    int rc_opt = skc_opt_parse(&cmdline, options, SKC_OPT_N(options), argc, argv, inputs,
+                               (int)(sizeof inputs / sizeof inputs[0]), &n_inputs);
+    if (rc_opt != SKC_OPT_GO)
+        return rc_opt;
     input = n_inputs ? inputs[0] : NULL;
     if (scale_s && !skc_cli_scale(scale_s, &scale))
         return skc_cli_usage("skelcal-solve", usage, "--scale %s: 36, 72 or 144", scale_s);

@@ -52,6 +52,8 @@ static const char usage_tail[] =
     "\n"
     "Exit status: 0 clean stop, 1 failure, 2 usage, 3 device unavailable.\n";
 static char usage[8192]; /* usage_head, the option table, usage_tail */
+static const struct skc_opt_prog cmdline = {
+    "skelcald", usage_head, usage_tail, "options only, no argument", usage, sizeof usage};
 
 static volatile sig_atomic_t stop_flag;
 
@@ -850,13 +852,11 @@ static int parse_args(int argc, char **argv, struct opts *o)
          NULL, &o->exit_on_hangup},
         {"--help", 'h', NULL, "this text", NULL, NULL},
     };
-    skc_opt_help_text(usage, sizeof usage, usage_head, options, SKC_OPT_N(options), usage_tail);
     int n_pos = 0;
-    int rc = skc_opt_parse("skelcald", options, SKC_OPT_N(options), usage, argc, argv, NULL, 0, &n_pos,
-                           "options only, no argument");
-    if (rc < 0)
+    int rc = skc_opt_parse(&cmdline, options, SKC_OPT_N(options), argc, argv, NULL, 0, &n_pos);
+    if (rc == 0)
         exit(0);
-    if (rc)
+    if (rc != SKC_OPT_GO)
         return rc;
     if (!o->port || !o->tracker)
         return skc_cli_usage("skelcald", usage, "--port and --tracker are required");

@@ -17,19 +17,9 @@
 #include <string.h>
 
 #include "console/model.h"
+#include "fuzz_common.h"
 #include "skelcal/console.h"
 #include "skelcal/logfmt.h"
-
-int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
-
-#define FZ_CHECK(cond)                                                                     \
-    do {                                                                                   \
-        if (!(cond)) {                                                                     \
-            fprintf(stderr, "fuzz invariant failed: %s (%s:%d)\n", #cond, __FILE__,        \
-                    __LINE__);                                                             \
-            __builtin_trap();                                                              \
-        }                                                                                  \
-    } while (0)
 
 static struct skc_logfmt f, again;
 static struct skc_line l;

@@ -25,8 +25,10 @@ static int run(const char **argv_in, int argc, const char **pos, int max_pos, in
         argv[k] = (char *)(uintptr_t)argv_in[k];
     port = rate = NULL;
     fast = 0;
-    return skc_opt_parse("prog", table, SKC_OPT_N(table), "help\n", argc, argv, pos, max_pos,
-                         n_pos, "one INPUT only");
+    static char usage[1024];
+    static const struct skc_opt_prog cmdline = {"prog", "help\n", NULL, "one INPUT only", usage,
+                                                sizeof usage};
+    return skc_opt_parse(&cmdline, table, SKC_OPT_N(table), argc, argv, pos, max_pos, n_pos);
 }
 
 static void test_values_flags_positionals(void **state)
@@ -35,7 +37,7 @@ static void test_values_flags_positionals(void **state)
     const char *pos[2];
     int n = -1;
     const char *a[] = {"prog", "--port", "/dev/x", "in.csv", "--rate=120", "--fast", "-"};
-    assert_int_equal(run(a, 7, pos, 2, &n), 0);
+    assert_int_equal(run(a, 7, pos, 2, &n), SKC_OPT_GO);
     assert_string_equal(port, "/dev/x");
     assert_string_equal(rate, "120");
     assert_int_equal(fast, 1);
@@ -44,7 +46,7 @@ static void test_values_flags_positionals(void **state)
     assert_string_equal(pos[1], "-"); /* stdin, not an option */
     /* a value that starts with '-' is still the option's value */
     const char *b[] = {"prog", "--rate", "-5"};
-    assert_int_equal(run(b, 3, pos, 2, &n), 0);
+    assert_int_equal(run(b, 3, pos, 2, &n), SKC_OPT_GO);
     assert_string_equal(rate, "-5");
     assert_int_equal(n, 0);
     assert_null(port);
@@ -69,9 +71,9 @@ static void test_refused(void **state)
     const char *two[] = {"prog", "a", "b"};
     assert_int_equal(run(two, 3, pos, 1, &n), 2);
     const char *help[] = {"prog", "-h"};
-    assert_int_equal(run(help, 2, pos, 1, &n), -1);
+    assert_int_equal(run(help, 2, pos, 1, &n), 0);
     const char *list[] = {"prog", "--list-options"};
-    assert_int_equal(run(list, 2, pos, 1, &n), -1);
+    assert_int_equal(run(list, 2, pos, 1, &n), 0);
 }
 
 static void test_next_messages(void **state)
