@@ -81,12 +81,7 @@ ok "rig stopped by SIGTERM / SIGINT before the take: 143 / 130, link removed"
     --retries 1000 >"$tmp/d0.log" 2>&1 &
 dp=$!
 # its first status line comes after its signal handlers are in place
-i=0
-until grep -q 'event=started' "$tmp/d0.log" 2>/dev/null; do
-    i=$((i + 1))
-    [ $i -gt 600 ] && fail "skelcald did not start"
-    sleep 0.05
-done
+wait_line "$tmp/d0.log" 'event=started' "skelcald did not start"
 kill -TERM $dp
 rc=0
 wait $dp || rc=$?
@@ -101,12 +96,7 @@ start_rig "$tmp/tty" --tracker fastrak --rate 50 "$csv"
     --status "$tmp/status.log" >"$tmp/d1.log" 2>&1 &
 dp=$!
 pids="$pids $dp"
-i=0
-until grep -q 'event=frame\|event=progress\|frames=[1-9]' "$tmp/status.log" 2>/dev/null; do
-    i=$((i + 1))
-    [ $i -gt 600 ] && fail "skelcald got no frames"
-    sleep 0.05
-done
+wait_line "$tmp/status.log" 'event=frame\|event=progress\|frames=[1-9]' "skelcald got no frames"
 kill -TERM $dp
 rc=0
 wait $dp || rc=$?

@@ -47,6 +47,18 @@ wait_for() {
     return $rc
 }
 
+# wait_line FILE PATTERN WHAT: wait until FILE has a line matching PATTERN
+# (grep's basic regular expression); fails saying WHAT did not happen after
+# 30 s
+wait_line() {
+    i=0
+    until grep -q "$2" "$1" 2>/dev/null; do
+        i=$((i + 1))
+        [ $i -gt 600 ] && fail "$3"
+        sleep 0.05
+    done
+}
+
 # field EVENT KEY FILE: the value of KEY on the last line of EVENT
 field() {
     grep "event=$1 " "$3" | tail -n 1 | tr ' ' '\n' | sed -n "s/^$2=//p" | tr -d '"'

@@ -234,12 +234,7 @@ grep -qF "no host has talked to the tracker for 2 s; giving up (--idle-timeout)"
 start_rig "$tmp/tty9" --tracker fob --idle-timeout 2 "$walk"
 "$BIN/skelcald" --port "$tmp/tty9" --tracker fob --retries 0 >"$tmp/9d.out" 2>"$tmp/9d.err" &
 d9=$!
-i=0
-until grep -q "event=device_up" "$tmp/9d.out"; do
-    i=$((i + 1))
-    [ $i -gt 400 ] && fail "the daemon did not come up"
-    sleep 0.05
-done
+wait_line "$tmp/9d.out" "event=device_up" "the daemon did not come up"
 kill -9 "$d9"
 wait "$d9" 2>/dev/null || true
 rc=0
