@@ -139,18 +139,8 @@ static void test_pos_angles_example_encode(void **state)
     struct skc_driver_opts o = {.n_sensors = 2, .euler = 1, .scale_in = 36};
     struct skc_device d;
     assert_int_equal(skc_device_init(&d, "fob", &o), SKC_OK);
-    double M[9];
-    manual_M(90.0, -45.0, 30.0, M);
-    struct skc_sample s;
-    memset(&s, 0, sizeof s);
+    struct skc_sample s = example_sample(); /* protocols.md 1.11's pose, bird 1 */
     s.sensor = 1;
-    s.t_m[0] = 10.0 * IN;
-    s.t_m[1] = -5.0 * IN;
-    s.t_m[2] = 2.5 * IN;
-    s.form = SKC_ROT_MATRIX;
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++)
-            s.R[3 * i + j] = M[3 * j + i];
     uint8_t out[32];
     assert_int_equal(skc_device_encode(&d, &s, out, sizeof out), 13);
     assert_memory_equal(out, ex_angles, 13);
@@ -602,18 +592,8 @@ static void test_device_power_on(void **state)
     assert_int_equal(host_bytes(&d, o35, 2, out, sizeof out, NULL), 1);
     assert_int_equal(out[0], 0); /* group mode off */
     /* records: 12 bytes of POSITION/ANGLES, no address byte */
-    double M[9];
-    manual_M(90.0, -45.0, 30.0, M);
-    struct skc_sample s;
-    memset(&s, 0, sizeof s);
+    struct skc_sample s = example_sample(); /* protocols.md 1.11's pose, bird 1 */
     s.sensor = 1;
-    s.t_m[0] = 10.0 * IN;
-    s.t_m[1] = -5.0 * IN;
-    s.t_m[2] = 2.5 * IN;
-    s.form = SKC_ROT_MATRIX;
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++)
-            s.R[3 * i + j] = M[3 * j + i];
     assert_int_equal(skc_device_encode(&d, &s, out, sizeof out), 12);
     assert_memory_equal(out, ex_angles, 12); /* protocols.md 1.11 without its address */
 }
