@@ -154,8 +154,21 @@ $(BUILD)/tests/unit/test_serial_sp: $(BUILD)/tests/unit/test_serial_sp.o \
 
 test: check-layers unit test-small test-robust test-float e2e check-nomalloc
 
-unit: $(TESTS) $(PROGS)
-	@set -e; for t in $(TESTS); do echo "== $$t"; SKC_DATA=tests/data $$t; done
+# $(call run_held,NAME,COMMAND): COMMAND with its output held until it ends,
+# then shown whole under "== NAME", so that tests run side by side (make -jN)
+# do not interleave; a failure is shown the same way and stops make.
+define run_held
+	@log=$$(mktemp); if $(2) >$$log 2>&1; then echo "== $(1)"; cat $$log; rm -f $$log; \
+	else rc=$$?; echo "== $(1): FAILED (exit $$rc)"; cat $$log; rm -f $$log; exit 1; fi
+endef
+
+# Each unit test and each e2e script a target of its own: `make -jN unit e2e`
+# runs N at a time (each works in a temporary directory of its own).
+UNIT_RUNS := $(TESTS:%=%.run)
+.PHONY: $(UNIT_RUNS)
+unit: $(UNIT_RUNS)
+$(UNIT_RUNS): %.run: % $(PROGS)
+	$(call run_held,$*,SKC_DATA=tests/data $*)
 
 # The core again with capacities shrunk, so that the full-capacity and
 # wrap-around paths run. Only the tests that know how to shrink are built.
@@ -188,9 +201,15 @@ test-faults: $(BUILD)/tests/unit/test_wire_faults
 	SKC_FAULT_SEEDS=$(FAULT_SEEDS) $(BUILD)/tests/unit/test_wire_faults
 
 E2E = $(wildcard tests/e2e/[a-z]*.sh)
-e2e: $(PROGS)
-	@set -e; for t in $(filter-out tests/e2e/lib.sh,$(E2E)); do echo "== $$t"; \
-	  BIN=$(BIN) sh $$t; done
+E2E_NAMES := $(patsubst tests/e2e/%.sh,%,$(filter-out tests/e2e/lib.sh,$(E2E)))
+# the longest first, so that the others fill in beside them under -jN
+E2E_LONG = lookback session daemon_faults console sim_hinge_centre sim_stream user_files
+E2E_RUNS := $(addprefix e2e-,$(foreach n,$(E2E_LONG),$(filter $(n),$(E2E_NAMES))) \
+                             $(filter-out $(E2E_LONG),$(E2E_NAMES)))
+.PHONY: $(E2E_RUNS)
+e2e: $(E2E_RUNS)
+$(E2E_RUNS): e2e-%: $(PROGS)
+	$(call run_held,tests/e2e/$*.sh,BIN=$(BIN) sh tests/e2e/$*.sh)
 
 # The rig against VRPN's tracker drivers, where VRPN has been built
 # (VRPN_BUILD, VRPN_SRC; tools/interop/vrpn.sh). Needs no network but a VRPN
