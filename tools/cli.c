@@ -22,35 +22,6 @@
 #include <termios.h>
 #include <unistd.h>
 
-static const char *missing;
-
-int skc_cli_opt(int argc, char **argv, int *i, const char *name, const char **value)
-{
-    const char *a = argv[*i];
-    size_t n = strlen(name);
-    if (strncmp(a, name, n) != 0)
-        return 0;
-    if (a[n] == '=') {
-        *value = a + n + 1;
-        return 1;
-    }
-    if (a[n] != '\0')
-        return 0;
-    if (*i + 1 >= argc) {
-        if (!missing)
-            missing = name;
-        *value = NULL;
-        return 1;
-    }
-    *value = argv[++*i];
-    return 1;
-}
-
-const char *skc_cli_missing_value(void)
-{
-    return missing;
-}
-
 int skc_cli_usage(const char *prog, const char *usage, const char *fmt, ...)
 {
     va_list ap;

@@ -5,14 +5,6 @@
 #include <stddef.h>
 #include <stdio.h>
 
-/* If argv[*i] is `name VALUE` or `name=VALUE`: *value = VALUE, *i advanced,
-** return 1. A missing VALUE is remembered (skc_cli_missing_value) and still
-** returns 1. Otherwise 0. */
-int skc_cli_opt(int argc, char **argv, int *i, const char *name, const char **value);
-
-/* The option whose value was missing, or NULL. */
-const char *skc_cli_missing_value(void);
-
 /* "prog: <message>" and the usage text on stderr; returns 2 (usage error). */
 int skc_cli_usage(const char *prog, const char *usage, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
