@@ -177,9 +177,11 @@ test-robust:
 # the Cortex-M4F path: include/skelcal/pair_block.h), against the double path.
 # Not test_calib: it holds centres to 1e-9 m of the truth and reads the pair
 # sums between solves, where the float path is within 1e-7 m and a block behind.
+# tests/slip_paths.sh then holds the float build's slips to the double build's.
 FLOAT_TESTS = test_pair_block test_slip
-test-float:
+test-float: $(BUILD)/tests/unit/test_slip
 	$(call variant,build-float,-DSKC_PAIR_FLOAT_BLOCK=1,$(FLOAT_TESTS))
+	@sh tests/slip_paths.sh $(BUILD)/tests/unit/test_slip build-float/tests/unit/test_slip
 	$(call variant,build-float-ev,-DSKC_PAIR_FLOAT_BLOCK=1 -DSKC_TREE_EVIDENCE=1,test_pair_block)
 
 # The wire-fault test over more seeds than make test runs (3).

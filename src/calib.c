@@ -32,6 +32,8 @@ void skc_calib_init(struct skc_calib *c, enum skc_hier_mode mode)
     memset(c, 0, sizeof *c);
     c->mode = mode;
     c->root_wanted = -1;
+    for (int k = 0; k < SKC_MAX_PAIRS; k++)
+        c->weight[k] = (double)INFINITY; /* not weighed: no edge */
     c->first_time_s = c->last_time_s = (double)NAN;
 #if SKC_TREE_EVIDENCE
     c->block_t0 = (double)NAN; /* evidence[] zeroed: empty */
@@ -355,6 +357,13 @@ skc_status skc_calib_add_frame(struct skc_calib *c, const struct skc_frame *f)
     if (c->frames++ == 0)
         c->first_time_s = f->time_s;
     c->last_time_s = f->time_s;
+#if SKC_PAIR_FLOAT_BLOCK
+    /* a frame that leaves a pair out is a block of its own: a block's
+    ** per-sensor sums serve every pair of it (pair_block.h) */
+    int alone = (c->outlier.held_out & ok) != 0;
+    if (alone)
+        PAIRS_FOLD(c);
+#endif
     if (c->mode == SKC_HIER_GIVEN) {
         PAIRS_FRAME(c, ok);
         for (int i = 0; i < c->n; i++) {
@@ -387,6 +396,10 @@ skc_status skc_calib_add_frame(struct skc_calib *c, const struct skc_frame *f)
 #endif
         }
     }
+#if SKC_PAIR_FLOAT_BLOCK
+    if (alone)
+        PAIRS_FOLD(c);
+#endif
     watch_slips(c, ok, f->time_s);
     return SKC_OK;
 }
@@ -454,9 +467,52 @@ skc_status skc_calib_merge(struct skc_calib *dst, struct skc_calib *src, int *ba
     return SKC_OK;
 }
 
-/* INFER: weigh every pair, then the minimum spanning tree. With the
-** evidence kept (tree.h): each pair's motion-weighted rms, and the tree over
-** the weights less the sensors' floors; without: the plain rms and tree. */
+/* INFER: pair k's weight from its sums as they are now (on the float path
+** with the open block's frames, peeked: the block stays open). With the
+** evidence kept (tree.h): the pair's motion-weighted rms; without: the
+** plain rms of its joint fit. */
+static skc_status weigh_pair(struct skc_calib *c, int k)
+{
+#if SKC_PAIR_FLOAT_BLOCK
+    struct skc_pair now;
+    skc_pair_blocks_peek(&c->blocks, c->pair, k, &now);
+    const struct skc_pair *p = &now;
+#else
+    const struct skc_pair *p = &c->pair[k];
+#endif
+#if SKC_TREE_EVIDENCE
+    return skc_tree_evidence_weight(&c->evidence[k], p, &c->weight[k]);
+#else
+    struct skc_joint jt;
+    skc_status st = skc_joint_solve(p, &jt);
+    if (st != SKC_OK)
+        return st;
+    c->weight[k] = jt.type == SKC_JOINT_UNDETERMINED ? (double)INFINITY : jt.rms_m;
+    return SKC_OK;
+#endif
+}
+
+skc_status skc_calib_weigh(struct skc_calib *c, int pairs, int *swept)
+{
+    int np = c->n * (c->n - 1) / 2;
+    *swept = 0;
+    if (c->mode != SKC_HIER_INFER || pairs < 0)
+        return SKC_ERR_ARG;
+    for (int m = 0; m < pairs && c->weighed < np; m++) {
+        if (c->weigh_next >= np)
+            c->weigh_next = 0;
+        skc_status st = weigh_pair(c, c->weigh_next);
+        if (st != SKC_OK)
+            return st;
+        c->weigh_next++;
+        c->weighed++;
+    }
+    *swept = c->weighed >= np;
+    return SKC_OK;
+}
+
+/* INFER: the minimum spanning tree over the pairs' weights. With the
+** evidence kept, over the weights less the sensors' floors. */
 static skc_status infer_tree(struct skc_calib *c)
 {
     double w[SKC_MAX_SENSORS * SKC_MAX_SENSORS];
@@ -466,17 +522,6 @@ static skc_status infer_tree(struct skc_calib *c)
         w[j * n + j] = (double)INFINITY;
         for (int i = 0; i < j; i++) {
             int k = skc_calib_pair_index(i, j);
-#if SKC_TREE_EVIDENCE
-            skc_status st = skc_tree_evidence_weight(&c->evidence[k], &c->pair[k], &c->weight[k]);
-            if (st != SKC_OK)
-                return st;
-#else
-            struct skc_joint jt;
-            skc_status st = skc_joint_solve(&c->pair[k], &jt);
-            if (st != SKC_OK)
-                return st;
-            c->weight[k] = jt.type == SKC_JOINT_UNDETERMINED ? (double)INFINITY : jt.rms_m;
-#endif
             w[i * n + j] = w[j * n + i] = c->weight[k];
             c->settled &= isfinite(c->weight[k]);
         }
@@ -489,6 +534,21 @@ static skc_status infer_tree(struct skc_calib *c)
 }
 
 skc_status skc_calib_solve(struct skc_calib *c)
+{
+    if (c->mode == SKC_HIER_INFER) {
+        /* every pair weighed afresh, in slot order */
+        int swept, np = c->n * (c->n - 1) / 2;
+        c->weigh_next = c->weighed = 0;
+        skc_status st = skc_calib_weigh(c, np, &swept);
+        if (st != SKC_OK) {
+            c->solved = 0;
+            return st;
+        }
+    }
+    return skc_calib_solve_weighed(c);
+}
+
+skc_status skc_calib_solve_weighed(struct skc_calib *c)
 {
     int prev_parent[SKC_MAX_SENSORS];
     PAIRS_FOLD(c);
@@ -505,6 +565,7 @@ skc_status skc_calib_solve(struct skc_calib *c)
         st = skc_tree_from_parents(c->n, parent, &c->tree);
     } else {
         st = infer_tree(c);
+        c->weighed = 0; /* the next sweep starts */
     }
     if (st != SKC_OK)
         return st;

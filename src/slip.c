@@ -80,6 +80,56 @@ static int evaluate(struct skc_slip_joint *w)
     return 0;
 }
 
+/* Frames in the joint's open block. */
+static uint64_t cur_frames(const struct skc_slip_joint *w)
+{
+#if SKC_PAIR_FLOAT_BLOCK
+    return w->cur.pair.n + w->fcur.s.n;
+#else
+    return w->cur.pair.n;
+#endif
+}
+
+#if SKC_PAIR_FLOAT_BLOCK
+/* A pose pair in float for skc_pair_fone_add: R_c, R_p, d = t_p - t_c. */
+static void to_float(const struct skc_pose *c, const struct skc_pose *p, float Rc[9], float Rp[9],
+                     double d[3])
+{
+    for (int i = 0; i < 9; i++) {
+        Rc[i] = (float)c->R[i];
+        Rp[i] = (float)p->R[i];
+    }
+    for (int i = 0; i < 3; i++)
+        d[i] = p->t[i] - c->t[i];
+}
+
+/* One frame of the joint into its open block, in float: the pair terms,
+** and when armed the residual e = R_c c - R_p l - d seen in both frames. */
+static void observe_float(struct skc_slip_joint *w, const struct skc_pose *c,
+                          const struct skc_pose *p, const struct skc_joint *j)
+{
+    float Rc[9], Rp[9];
+    double d[3];
+    to_float(c, p, Rc, Rp, d);
+    skc_pair_fone_add(&w->fcur, Rc, Rp, d);
+    if (!skc_slip_armed(j))
+        return;
+    float jc[3], jl[3], e[3];
+    for (int i = 0; i < 3; i++) {
+        jc[i] = (float)j->c[i];
+        jl[i] = (float)j->l[i];
+    }
+    for (int i = 0; i < 3; i++)
+        e[i] = Rc[3 * i] * jc[0] + Rc[3 * i + 1] * jc[1] + Rc[3 * i + 2] * jc[2] -
+               (Rp[3 * i] * jl[0] + Rp[3 * i + 1] * jl[1] + Rp[3 * i + 2] * jl[2]) - (float)d[i];
+    for (int i = 0; i < 3; i++) {
+        w->fm_c[i] += Rc[i] * e[0] + Rc[3 + i] * e[1] + Rc[6 + i] * e[2];
+        w->fm_p[i] += Rp[i] * e[0] + Rp[3 + i] * e[1] + Rp[6 + i] * e[2];
+    }
+    w->cur.n++;
+}
+#endif
+
 int skc_slip_observe(struct skc_slip *s, int child, int parent, const struct skc_pose *c,
                      const struct skc_pose *p, const struct skc_joint *j, double time_s)
 {
@@ -91,8 +141,19 @@ int skc_slip_observe(struct skc_slip *s, int child, int parent, const struct skc
         w->parent = parent;
     }
     struct skc_slip_block *b = &w->cur;
-    if (b->pair.n == 0)
+    if (cur_frames(w) == 0)
         b->t0_s = time_s;
+#if SKC_PAIR_FLOAT_BLOCK
+    observe_float(w, c, p, j);
+    if (cur_frames(w) < SKC_SLIP_BLOCK_FRAMES)
+        return 0;
+    skc_pair_fone_fold(&w->fcur, &b->pair);
+    for (int i = 0; i < 3; i++) {
+        b->m_c[i] = (double)w->fm_c[i];
+        b->m_p[i] = (double)w->fm_p[i];
+        w->fm_c[i] = w->fm_p[i] = 0.0f;
+    }
+#else
     skc_pair_add(&b->pair, c, p);
     if (skc_slip_armed(j)) {
         double pc[3], pl[3], e[3], u[3];
@@ -110,6 +171,7 @@ int skc_slip_observe(struct skc_slip *s, int child, int parent, const struct skc
     }
     if (b->pair.n < SKC_SLIP_BLOCK_FRAMES)
         return 0;
+#endif
     /* the block is complete: into the ring; a block without residuals (not
     ** armed yet) empties the ring, so windows never mix armed and not */
     w->ring[w->head] = *b;
@@ -283,6 +345,9 @@ static void ring_since(const struct skc_slip *s, int child, double onset_s, stru
     }
     if (w->cur.pair.n)
         skc_pair_merge(out, &w->cur.pair);
+#if SKC_PAIR_FLOAT_BLOCK
+    skc_pair_fone_peek(&w->fcur, out);
+#endif
 }
 
 void skc_slip_since(const struct skc_slip *s, int child, double onset_s, struct skc_pair *out)
@@ -291,6 +356,9 @@ void skc_slip_since(const struct skc_slip *s, int child, double onset_s, struct 
     for (int k = 0; pd->active && k < pd->ev.n_joints; k++)
         if (pd->ev.joint[k] == child) {
             *out = pd->shadow[k];
+#if SKC_PAIR_FLOAT_BLOCK
+            skc_pair_fone_peek(&pd->fshadow[k], out);
+#endif
             return;
         }
     ring_since(s, child, onset_s, out);
@@ -313,6 +381,9 @@ int skc_slip_frame(struct skc_slip *s, int n, const int *parent, uint64_t accept
         pd->windows = pd->agree = 0;
         for (int k = 0; k < pd->ev.n_joints; k++)
             ring_since(s, pd->ev.joint[k], pd->ev.time_s, &pd->shadow[k]);
+#if SKC_PAIR_FLOAT_BLOCK
+        memset(pd->fshadow, 0, sizeof pd->fshadow);
+#endif
         s->suspected++;
         return 0;
     }
@@ -322,7 +393,16 @@ int skc_slip_frame(struct skc_slip *s, int n, const int *parent, uint64_t accept
         int i = pd->ev.joint[k], p = parent[i];
         if (p < 0 || !(accepted & one << i) || !(accepted & one << p))
             continue;
+#if SKC_PAIR_FLOAT_BLOCK
+        float Rc[9], Rp[9];
+        double d[3];
+        to_float(&pose[i], &pose[p], Rc, Rp, d);
+        skc_pair_fone_add(&pd->fshadow[k], Rc, Rp, d);
+        if (pd->fshadow[k].s.n >= SKC_PAIR_BLOCK_FRAMES)
+            skc_pair_fone_fold(&pd->fshadow[k], &pd->shadow[k]);
+#else
         skc_pair_add(&pd->shadow[k], &pose[i], &pose[p]);
+#endif
         checked |= (int)(blocks >> i & 1u);
     }
     if (checked) {

@@ -78,6 +78,8 @@ struct skc_calib {
                                              ** parent with a good fit (slip watch) */
     int complete;                            /* every joint of the tree known to
                                              ** SKC_DONE_SIGMA_M (slip watch, INFER) */
+    int weigh_next;                          /* INFER: the pair skc_calib_weigh weighs next */
+    int weighed;                             /* pairs it weighed since the last solve */
     int settled;                             /* INFER: every pair of sensors has
                                              ** turned against each other, so no
                                              ** two bodies can still be one; until
@@ -146,6 +148,21 @@ int skc_calib_watched(const struct skc_calib *c, int child);
 ** tree joint, then each hinge's centre placed on its axis (skelcal/hinge.h).
 ** SKC_ERR_ARG when the given hierarchy has a cycle or no root. */
 skc_status skc_calib_solve(struct skc_calib *c) SKC_CHECK;
+
+/* The inferred solve spread over frames, for a CPU that cannot weigh every
+** pair at once (tools/mcu/README.md, "Budget"): skc_calib_solve is
+** skc_calib_weigh of every pair, then skc_calib_solve_weighed.
+**
+** skc_calib_weigh (INFER): weighs the next `pairs` pairs (round robin, each
+** from its sums as they are then: one joint fit each, ~0.5 M cycles on a
+** Cortex-M4F), storing weight[]; *swept = 1 once every pair has been
+** weighed since the last solve. SKC_ERR_ARG in the GIVEN mode.
+** skc_calib_solve_weighed: skc_calib_solve with the hierarchy from weight[]
+** as it stands (INFER; a pair never weighed is no edge), or from the given
+** parents; then the tree's joints and hinges. Call it when swept: the tree
+** is then that of sums at most one sweep old, the joints those of now. */
+skc_status skc_calib_weigh(struct skc_calib *c, int pairs, int *swept) SKC_CHECK;
+skc_status skc_calib_solve_weighed(struct skc_calib *c) SKC_CHECK;
 
 /* Pair slot of sensors i != j (unordered). Inline, with the accessor below,
 ** so that the modules the calibrator calls (src/hinge.c) can read its pairs

@@ -91,4 +91,33 @@ void skc_pair_blocks_add(struct skc_pair_blocks *B, int k, int a, int b);
 ** above). Pair slots are those of skc_calib_pair_index. */
 void skc_pair_blocks_flush(struct skc_pair_blocks *B, struct skc_pair *pairs, int n_sensors);
 
+/* *out = pairs[k] with the open block's frames of slot k folded in, as
+** skc_pair_blocks_flush would give it (the same arithmetic, to the bit);
+** the block stays open. */
+void skc_pair_blocks_peek(const struct skc_pair_blocks *B, const struct skc_pair *pairs, int k,
+                          struct skc_pair *out);
+
+/* One pair summed on its own in float (the slip watch's blocks and shadow
+** sums, src/slip.c): the same algebra, centred on the pair's separation at
+** its first frame, D0, instead of on each sensor's position; sRa, sRb, sd
+** are what the shared per-sensor sums are to skc_pair_blocks. The error
+** bounds above hold with B the frames between folds. */
+struct skc_pair_fone {
+    struct skc_pair_fsum s;
+    float sRa[9], sRb[9]; /* sum R_a, sum R_b */
+    float sd[3];          /* sum (d - D0) */
+    double D0[3];         /* d = t_b - t_a at the first frame */
+};
+
+/* One frame of the pair: R_a, R_b in float, d = t_b - t_a (double). */
+void skc_pair_fone_add(struct skc_pair_fone *f, const float Ra[9], const float Rb[9],
+                       const double d[3]);
+
+/* p += the frames summed in f (as skc_pair_add would have added them, to
+** the error above); f unchanged. */
+void skc_pair_fone_peek(const struct skc_pair_fone *f, struct skc_pair *p);
+
+/* The same, and f emptied. */
+void skc_pair_fone_fold(struct skc_pair_fone *f, struct skc_pair *p);
+
 #endif

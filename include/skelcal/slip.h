@@ -51,6 +51,12 @@
 **
 ** Cost per frame and joint: one more pair update and two 3x3 products.
 ** Memory per joint: (SKC_SLIP_BLOCKS + 1) block sums of 36 doubles.
+** With SKC_PAIR_FLOAT_BLOCK (an FPU without double) the block being filled
+** and the shadow sums are summed in float (skelcal/pair_block.h), folded
+** into their double sums when the block completes (every
+** SKC_SLIP_BLOCK_FRAMES frames; the shadows every SKC_PAIR_BLOCK_FRAMES):
+** what a block holds then differs from the double path's by the float
+** bounds of pair_block.h, which no threshold here comes near.
 */
 #ifndef SKELCAL_SLIP_H
 #define SKELCAL_SLIP_H
@@ -60,6 +66,7 @@
 #include "skelcal/config.h"
 #include "skelcal/joint.h"
 #include "skelcal/pair.h"
+#include "skelcal/pair_block.h"
 
 /* One block of a joint's ring: sums over up to SKC_SLIP_BLOCK_FRAMES frames. */
 struct skc_slip_block {
@@ -84,6 +91,11 @@ struct skc_slip_joint {
     int over;                                  /* consecutive windows over */
     int flagged;                               /* over for SKC_SLIP_PERSIST */
     double win_c[3], win_p[3];                 /* the last window's means, m */
+#if SKC_PAIR_FLOAT_BLOCK
+    struct skc_pair_fone fcur;                 /* cur's pair terms so far (cur.pair
+                                               ** gets them when the block completes) */
+    float fm_c[3], fm_p[3];                    /* cur's m_c, m_p so far */
+#endif
 };
 
 /* What a segment that ended (a joint before its restart) had fitted. */
@@ -118,6 +130,9 @@ struct skc_slip_pending {
     int windows, agree;                         /* windows checked, still shifted */
     struct skc_pair shadow[SKC_SLIP_SEG_MAX];   /* ev.joint[k] since the onset,
                                                 ** child first */
+#if SKC_PAIR_FLOAT_BLOCK
+    struct skc_pair_fone fshadow[SKC_SLIP_SEG_MAX]; /* the frames not yet in shadow[] */
+#endif
 };
 
 struct skc_slip {

@@ -224,6 +224,75 @@ static void test_calib_inferred(void **state)
     calib_against_double(SKC_HIER_INFER);
 }
 
+/* The inferred solve spread over frames (skc_calib_weigh, then
+** skc_calib_solve_weighed) against skc_calib_solve: weighed a few pairs a
+** call with no frame between, the same weights, tree and joints to the bit;
+** weighed one pair a frame while the take goes on, the true tree. */
+static struct skc_calib twin;
+static void test_weigh_amortised(void **state)
+{
+    (void)state;
+    static const uint64_t one = 1;
+    struct synth s;
+    synth_init(&s, M, 9);
+    s.noise_pos_m = 0.0005;
+    skc_calib_init(&cal, SKC_HIER_INFER);
+    synth_name_all(&cal, M);
+    assert_int_equal(skc_calib_set_root(&cal, 0), SKC_OK);
+    int swept = 0, sweeps = 0;
+    assert_int_equal(skc_calib_weigh(&cal, 0, &swept), SKC_OK);
+    assert_int_equal(swept, 0);
+    struct skc_frame fr;
+    memset(&fr, 0, sizeof fr);
+    for (long f = 0; f < 2400; f++) {
+        double t = (double)f / 240.0;
+        synth_samples(&s, t, fr.sample);
+        fr.time_s = t;
+        fr.present = (one << M) - 1;
+        assert_int_equal(skc_calib_add_frame(&cal, &fr), SKC_OK);
+        if (f < 240)
+            continue;
+        assert_int_equal(skc_calib_weigh(&cal, 1, &swept), SKC_OK);
+        if (swept) {
+            assert_int_equal(skc_calib_solve_weighed(&cal), SKC_OK);
+            sweeps++;
+            for (int b = 0; b < M; b++)
+                assert_int_equal(cal.tree.parent[b], s.parent[b]);
+        }
+    }
+    assert_int_equal(sweeps, (2400 - 240) / NP);
+    /* now at one moment: three pairs a call against the whole solve */
+    twin = cal;
+    assert_int_equal(skc_calib_solve(&twin), SKC_OK);
+    int calls = 0;
+    do {
+        assert_int_equal(skc_calib_weigh(&cal, 3, &swept), SKC_OK);
+        calls++;
+    } while (!swept);
+    assert_int_equal(calls, (NP + 2) / 3);
+    assert_int_equal(skc_calib_solve_weighed(&cal), SKC_OK);
+    for (int k = 0; k < NP; k++) {
+        assert_true(cal.weight[k] == twin.weight[k]);
+        assert_true(isfinite(cal.weight[k]));
+#if !SKC_TREE_EVIDENCE
+        /* the plain rule: the rms of the pair's own joint fit */
+        struct skc_joint jt;
+        assert_int_equal(skc_joint_solve(&cal.pair[k], &jt), SKC_OK);
+        assert_true(cal.weight[k] == jt.rms_m);
+#endif
+    }
+    for (int b = 0; b < M; b++) {
+        assert_int_equal(cal.tree.parent[b], s.parent[b]);
+        assert_int_equal(twin.tree.parent[b], s.parent[b]);
+        assert_memory_equal(cal.joint[b].c, twin.joint[b].c, sizeof cal.joint[b].c);
+        assert_memory_equal(cal.joint[b].l, twin.joint[b].l, sizeof cal.joint[b].l);
+    }
+    assert_int_equal(cal.settled, 1);
+    /* the given mode has nothing to weigh */
+    skc_calib_init(&twin, SKC_HIER_GIVEN);
+    assert_int_equal(skc_calib_weigh(&twin, 1, &swept), SKC_ERR_ARG);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -232,6 +301,7 @@ int main(void)
         cmocka_unit_test(test_hour_noisy),
         cmocka_unit_test(test_calib_given),
         cmocka_unit_test(test_calib_inferred),
+        cmocka_unit_test(test_weigh_amortised),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
