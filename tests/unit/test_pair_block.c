@@ -224,6 +224,101 @@ static void test_calib_inferred(void **state)
     calib_against_double(SKC_HIER_INFER);
 }
 
+/* A joint held out of a frame's sums (src/outlier.c: far off, its cause
+** not on one body) while its sensors stay in the frame: the calibrator's
+** sums are skc_pair_add's over the frames it did not hold out, whichever
+** path (the float blocks' per-sensor sums must not count that frame for
+** the pair). Every 50th frame once settled, a body's sample is turned 3
+** degrees about the line to its own joint's centre: that joint stays, the
+** joint of its child (a body with a child of its own, so that no sample
+** can be blamed) moves off. */
+enum { HM = 15, HP = HM * (HM - 1) / 2 };
+static void test_held_out_frames(void **state)
+{
+    (void)state;
+    static const uint64_t one = 1;
+    struct synth s;
+    synth_init_human(&s, 12);
+    s.noise_pos_m = 0.0005;
+    assert_int_equal(s.m, HM);
+    int body = -1, child = -1;
+    for (int k = 0; k < HM && body < 0; k++) {
+        int b = s.parent[k];
+        if (b <= 0)
+            continue;
+        for (int g = 0; g < HM; g++)
+            if (s.parent[g] == k)
+                body = b, child = k;
+    }
+    assert_true(body > 0);
+    const double *cb = s.c[body];
+    double cn = sqrt(cb[0] * cb[0] + cb[1] * cb[1] + cb[2] * cb[2]), th = 3.0 * M_PI / 180.0;
+    const double turn[4] = {cos(th / 2), sin(th / 2) * cb[0] / cn, sin(th / 2) * cb[1] / cn,
+                            sin(th / 2) * cb[2] / cn};
+    skc_calib_init(&cal, SKC_HIER_GIVEN);
+    synth_name_all(&cal, HM);
+    for (int b = 1; b < HM; b++)
+        assert_int_equal(skc_calib_set_parent(&cal, b, s.parent[b]), SKC_OK);
+    static struct skc_pair ref[HP];
+    for (int k = 0; k < HP; k++)
+        skc_pair_reset(&ref[k]);
+    struct skc_frame fr;
+    memset(&fr, 0, sizeof fr);
+    uint64_t held = 0;
+    for (long f = 0; f < 7200; f++) {
+        double t = (double)f / 240.0;
+        synth_samples(&s, t, fr.sample);
+        fr.time_s = t;
+        fr.present = (one << HM) - 1;
+        if (f > 2400 && f % 50 == 0) {
+            double *q = fr.sample[body].q, a4[4];
+            memcpy(a4, q, sizeof a4);
+            q[0] = a4[0] * turn[0] - a4[1] * turn[1] - a4[2] * turn[2] - a4[3] * turn[3];
+            q[1] = a4[0] * turn[1] + a4[1] * turn[0] + a4[2] * turn[3] - a4[3] * turn[2];
+            q[2] = a4[0] * turn[2] - a4[1] * turn[3] + a4[2] * turn[0] + a4[3] * turn[1];
+            q[3] = a4[0] * turn[3] + a4[1] * turn[2] - a4[2] * turn[1] + a4[3] * turn[0];
+        }
+        assert_int_equal(skc_calib_add_frame(&cal, &fr), SKC_OK);
+        uint64_t ok = cal.last_present;
+        for (int b = 1; b < HM; b++) {
+            int p = s.parent[b], i = b < p ? b : p, j = b < p ? p : b;
+            if (!(ok & one << b) || !(ok & one << p))
+                continue;
+            if (cal.outlier.held_out & one << b) {
+                held++;
+                continue;
+            }
+            skc_pair_add(&ref[slot(i, j)], &cal.last[i], &cal.last[j]);
+        }
+        if (f % 240 == 239)
+            assert_int_equal(skc_calib_solve(&cal), SKC_OK);
+    }
+    assert_int_equal(skc_calib_solve(&cal), SKC_OK);
+    print_message("held out: %llu joint frames (joint of %d); refused: outliers %llu, jumps %llu, "
+                  "spikes %llu\n", (unsigned long long)held, child,
+                  (unsigned long long)cal.rejected[SKC_POSE_OUTLIER],
+                  (unsigned long long)cal.rejected[SKC_POSE_JUMP],
+                  (unsigned long long)cal.rejected[SKC_POSE_SPIKE]);
+    assert_true(held >= 50);
+    double worst = 0.0;
+    for (int k = 0; k < HP; k++) {
+        const struct skc_pair *p = &cal.pair[k];
+        assert_int_equal(p->n, ref[k].n);
+        double n = (double)ref[k].n;
+        for (int q = 0; q < 21; q++)
+            worst = fmax(worst, fabs(p->A[q] - ref[k].A[q]) / (n + 1.0));
+        for (int q = 0; q < 6; q++)
+            worst = fmax(worst, fabs(p->b[q] - ref[k].b[q]) / (n + 1.0));
+        worst = fmax(worst, fabs(p->dd - ref[k].dd) / (n + 1.0));
+    }
+    print_message("  sums against skc_pair_add: within %.3g per frame\n", worst);
+#if SKC_PAIR_FLOAT_BLOCK
+    assert_true(worst > 0.0 && worst <= 4e-6);
+#else
+    assert_true(worst == 0.0);
+#endif
+}
+
 /* The inferred solve spread over frames (skc_calib_weigh, then
 ** skc_calib_solve_weighed) against skc_calib_solve: weighed a few pairs a
 ** call with no frame between, the same weights, tree and joints to the bit;
@@ -302,6 +397,7 @@ int main(void)
         cmocka_unit_test(test_calib_given),
         cmocka_unit_test(test_calib_inferred),
         cmocka_unit_test(test_weigh_amortised),
+        cmocka_unit_test(test_held_out_frames),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -10,10 +10,13 @@
 **
 ** A binary tree of n bodies (ball joints, sensors 6 cm off each joint) moves
 ** at 240 Hz. For n = 8, 16 and 32 (up to SKC_MAX_SENSORS), with the hierarchy
-** given and inferred: the instructions of each skc_calib_add_frame (sample
-** validation, pair updates, slip watch; every sensor present), of
-** skc_calib_solve after 1 s of take (joints, and in the inferred mode the
-** tree over all pairs) and of one skc_joint_solve; with the hierarchy given,
+** given and inferred: the instructions of each skc_calib_add_frame of the
+** take's second second (sample validation, pair updates, slip watch of the
+** tree solved after the first; every sensor present), of skc_calib_solve
+** after it (joints, and in the inferred mode the tree over all pairs), of
+** one skc_joint_solve, and inferred, of the solve in parts (one
+** skc_calib_weigh of one pair, mean and most; skc_calib_solve_weighed);
+** with the hierarchy given,
 ** also the same frames as Flock of Birds bytes through skc_stream_feed
 ** (parser, framer, then the same calibrator). tools/mcu/budget.sh turns the
 ** lines into cycles and the real-time budget.
@@ -127,21 +130,38 @@ static int setup(int n, enum skc_hier_mode mode, int parents)
     return mode == SKC_HIER_GIVEN || skc_calib_set_root(&cal, 0) == SKC_OK;
 }
 
-/* One configuration: frames, then the solve and the joints. 0 on a failure. */
+/* The tree's poses of frame f as a frame of n samples. */
+static void make_frame(int n, int f)
+{
+    double t = (double)f / RATE_HZ;
+    tree_pose(n, t);
+    frame.time_s = t;
+    frame.present = 0;
+    for (int k = 0; k < n; k++) {
+        to_sample(k, t, &frame.sample[k]);
+        frame.present |= (uint64_t)1 << k;
+    }
+}
+
+/* One configuration: a second of warm-up and a solve (so that the inferred
+** tree's joints are watched for slips, as in a take), a second of frames,
+** then the solve and the joints. The inferred solve is also timed in its
+** parts: each skc_calib_weigh of one pair, and skc_calib_solve_weighed.
+** 0 on a failure. */
 static int run(int n, enum skc_hier_mode mode, int parents)
 {
     if (!setup(n, mode, parents))
         return 0;
-    uint64_t frame_i = 0;
     for (int f = 0; f < FRAMES; f++) {
-        double t = (double)f / RATE_HZ;
-        tree_pose(n, t);
-        frame.time_s = t;
-        frame.present = 0;
-        for (int k = 0; k < n; k++) {
-            to_sample(k, t, &frame.sample[k]);
-            frame.present |= (uint64_t)1 << k;
-        }
+        make_frame(n, f);
+        if (skc_calib_add_frame(&cal, &frame) != SKC_OK)
+            return 0;
+    }
+    if (skc_calib_solve(&cal) != SKC_OK)
+        return 0;
+    uint64_t frame_i = 0;
+    for (int f = FRAMES; f < 2 * FRAMES; f++) {
+        make_frame(n, f);
         uint32_t t0 = ticks();
         skc_status st = skc_calib_add_frame(&cal, &frame);
         frame_i += insns(t0, ticks());
@@ -153,6 +173,24 @@ static int run(int n, enum skc_hier_mode mode, int parents)
     uint64_t solve_i = insns(t0, ticks());
     if (st != SKC_OK)
         return 0;
+    uint64_t weigh_i = 0, weigh_max = 0, weighed_i = 0;
+    if (mode == SKC_HIER_INFER && parents) {
+        int swept = 0;
+        while (!swept) {
+            t0 = ticks();
+            st = skc_calib_weigh(&cal, 1, &swept);
+            uint64_t i = insns(t0, ticks());
+            if (st != SKC_OK)
+                return 0;
+            weigh_i += i;
+            weigh_max = i > weigh_max ? i : weigh_max;
+        }
+        t0 = ticks();
+        st = skc_calib_solve_weighed(&cal);
+        weighed_i = insns(t0, ticks());
+        if (st != SKC_OK)
+            return 0;
+    }
     if (!parents) {
         skc_mcu_puts("bench mode=validate");
         put_u("sensors", (uint64_t)n);
@@ -184,6 +222,11 @@ static int run(int n, enum skc_hier_mode mode, int parents)
     put_u("frame_insn", frame_i / FRAMES);
     put_u("solve_insn", solve_i);
     put_u("joint_insn", joints ? joint_i / (uint64_t)joints : 0);
+    if (mode == SKC_HIER_INFER) {
+        put_u("weigh_insn", weigh_i / (uint64_t)pairs);
+        put_u("weigh_max_insn", weigh_max);
+        put_u("weighed_solve_insn", weighed_i);
+    }
     put_u("joints_right", (uint64_t)good);
     skc_mcu_puts("\n");
     return 1;

@@ -5,20 +5,26 @@
 #
 # Reads BUILD_DIR/{s32,d32}/bench.txt (instructions per frame in, per solve,
 # per joint, and per frame through the Flock of Birds parser; tools/mcu/bench.c)
-# and BUILD_DIR/{s32,s16}/cycles.txt (cycles per instruction of traced
+# and BUILD_DIR/{s32,d32}/cycles.txt (cycles per instruction of traced
 # kernels, lower and upper bound; tools/mcu/cycles.sh). Cycles = instructions
 # x the upper bound of its kind of kernel (frames in, or a solve). A second at
-# 240 Hz costs 240 frames in, 240 frames of parsing (per record as measured
-# at 8 and 16 sensors) and one solve; it fits when that is at most 80% of the
-# clock, the rest left for the UART's interrupts, the output and slack.
+# 240 Hz costs 240 frames in (validation, and the rest: pairs, slip watch),
+# 240 frames of parsing (per record as measured at 8 and 16 sensors) and the
+# solve: given, the joints once a second; inferred, the same
+# (skc_calib_solve_weighed) plus WEIGH_HZ pair weighings a second
+# (skc_calib_weigh, round robin: the tree is renewed every pairs / WEIGH_HZ
+# seconds). It fits when that is at most 80% of the clock, the rest left for
+# the UART's interrupts, the output and slack. "without validation" is the
+# same load less the validation, so that a cheaper validation slots in.
 # Fails when the trace's instruction count of a frame and the timer's
 # disagree by more than 10% (two frames of one take: they differ by ~2%).
 set -e
 B=$1
-for f in s32/bench.txt d32/bench.txt s32/cycles.txt s16/cycles.txt; do
+WEIGH_HZ=${WEIGH_HZ:-60}
+for f in s32/bench.txt d32/bench.txt s32/cycles.txt d32/cycles.txt; do
     [ -s "$B/$f" ] || { echo "budget: $B/$f is missing (make mcu-bench)" >&2; exit 1; }
 done
-awk -v B="$B" '
+awk -v B="$B" -v WH="$WEIGH_HZ" '
 function val(line, key,   s) {
     if (!match(line, " " key "=[0-9]+")) return -1
     s = substr(line, RSTART + length(key) + 2, RLENGTH - length(key) - 2)
@@ -43,6 +49,8 @@ function bench(path, set,   line, mode, n) {
         if (mode == "given" || mode == "inferred") {
             F[set, mode, n] = val(line, "frame_insn"); S[set, mode, n] = val(line, "solve_insn")
             J[set, mode, n] = val(line, "joint_insn")
+            W[set, mode, n] = val(line, "weigh_insn"); WM[set, mode, n] = val(line, "weigh_max_insn")
+            SW[set, mode, n] = val(line, "weighed_solve_insn")
         } else if (mode == "validate") {
             V[set, n] = val(line, "frame_insn")
         } else if (mode == "stream") {
@@ -52,7 +60,7 @@ function bench(path, set,   line, mode, n) {
     close(path)
 }
 BEGIN {
-    ratios(B "/s32/cycles.txt", "s"); ratios(B "/s16/cycles.txt", "d")
+    ratios(B "/s32/cycles.txt", "s"); ratios(B "/d32/cycles.txt", "d")
     bench(B "/s32/bench.txt", "s"); bench(B "/d32/bench.txt", "d")
     # the two counts agree: the traced frame (given, 8 sensors) against the
     # timer-counted mean of 240 such frames, on each path
@@ -79,29 +87,61 @@ BEGIN {
     }
     printf "== Flock of Birds parser and framer: %d instructions per sensor record\n", per
     print ""
-    print "Real time at 240 Hz, a solve every second; kcyc = thousands of cycles (upper bound);"
-    print "load = (240 x (frame in + parse) + solve) / clock; fits when load <= 80%"
+    printf "Real time at 240 Hz; kcyc = thousands of cycles (upper bound). Given: the joints solved\n"
+    printf "once a second. Inferred: the same, plus %d pair weighings a second (skc_calib_weigh, one\n", WH
+    printf "every %.0f frames), so the tree is renewed every pairs / %d s. load = (240 x (validation +\n", 240 / WH, WH
+    print "rest + parse) + solve) / clock; fits when load <= 80%."
     print ""
-    print "| path | sensors | hierarchy | pairs | frame in kcyc | of it validation | solve kcyc | joint kcyc | load 180 MHz (F469) | load 168 MHz (F407) |"
-    print "|---|---|---|---|---|---|---|---|---|---|"
+    print "| path | sensors | hierarchy | pairs | validation kcyc/frame | rest kcyc/frame | parse kcyc/frame | solve kcyc/s | of it weighing | tree every | load 180 MHz (F469) | without validation | load 168 MHz (F407) | without validation |"
+    print "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     for (p = 0; p < 2; p++) {
         set = p == 0 ? "s" : "d"
         for (n = 8; n <= 32; n *= 2)
             for (m = 0; m < 2; m++) {
                 mode = m == 0 ? "given" : "inferred"
                 if (!((set, mode, n) in F)) continue
-                fr = F[set, mode, n] * R[set, "frame", "hi"]
-                va = V[set, n] * R[set, "frame", "hi"]
-                so = S[set, mode, n] * R[set, "solve", "hi"]
-                jo = J[set, mode, n] * R[set, "solve", "hi"]
-                pa = per * n * R[set, "frame", "hi"]
-                sec = 240 * (fr + pa) + so
+                rf = R[set, "frame", "hi"]; rs = R[set, "solve", "hi"]
+                va = V[set, n] * rf
+                rest = F[set, mode, n] * rf - va
+                if (rest < 0) rest = 0
+                pa = per * n * rf
+                np = mode == "given" ? n - 1 : n * (n - 1) / 2
+                if (mode == "given") { so = S[set, mode, n] * rs; we = 0; every = "-" }
+                else {
+                    we = WH * W[set, mode, n] * rs
+                    so = SW[set, mode, n] * rs + we
+                    every = sprintf("%.1f s", np / WH)
+                }
+                sec = 240 * (va + rest + pa) + so
+                nov = sec - 240 * va
                 l180 = 100 * sec / 180e6; l168 = 100 * sec / 168e6
-                printf "| %s | %d | %s | %d | %.0f | %.0f | %.0f | %.0f | %.0f%% %s | %s |\n",
-                    set == "s" ? "float" : "double", n, mode,
-                    mode == "given" ? n - 1 : n * (n - 1) / 2, fr / 1e3, va / 1e3, so / 1e3, jo / 1e3,
-                    l180, (l180 <= 80 ? "fits" : "no"),
-                    (n > 16 ? "(RAM: 16 at most)" : sprintf("%.0f%% %s", l168, l168 <= 80 ? "fits" : "no"))
+                n180 = 100 * nov / 180e6; n168 = 100 * nov / 168e6
+                printf "| %s | %d | %s | %d | %.0f | %.0f | %.0f | %.0f | %.0f | %s | %.0f%% %s | %.0f%% %s | %s | %s |\n",
+                    set == "s" ? "float" : "double", n, mode, np, va / 1e3, rest / 1e3, pa / 1e3,
+                    so / 1e3, we / 1e3, every, l180, (l180 <= 80 ? "fits" : "no"), n180, (n180 <= 80 ? "fits" : "no"),
+                    (n > 16 ? "(RAM: 16 at most)" : sprintf("%.0f%% %s", l168, l168 <= 80 ? "fits" : "no")),
+                    (n > 16 ? "" : sprintf("%.0f%% %s", n168, n168 <= 80 ? "fits" : "no"))
+            }
+    }
+    print ""
+    print "The solve in cycles (upper bound), thousands: all at once (skc_calib_solve), and in parts"
+    print ""
+    print "| path | sensors | hierarchy | full solve + tree | one joint | one pair weighed (mean / most) | solve_weighed (tree from the weights, joints) |"
+    print "|---|---|---|---|---|---|---|"
+    for (p = 0; p < 2; p++) {
+        set = p == 0 ? "s" : "d"
+        for (n = 8; n <= 32; n *= 2)
+            for (m = 0; m < 2; m++) {
+                mode = m == 0 ? "given" : "inferred"
+                if (!((set, mode, n) in F)) continue
+                rs = R[set, "solve", "hi"]
+                if (mode == "given")
+                    printf "| %s | %d | given | %.0f | %.0f | - | - |\n", set == "s" ? "float" : "double", n,
+                        S[set, mode, n] * rs / 1e3, J[set, mode, n] * rs / 1e3
+                else
+                    printf "| %s | %d | inferred | %.0f | %.0f | %.0f / %.0f | %.0f |\n", set == "s" ? "float" : "double", n,
+                        S[set, mode, n] * rs / 1e3, J[set, mode, n] * rs / 1e3, W[set, mode, n] * rs / 1e3,
+                        WM[set, mode, n] * rs / 1e3, SW[set, mode, n] * rs / 1e3
             }
     }
     printf "\nper pair update at 32 sensors ((inferred - validation only) / 496 pairs):\n"

@@ -35,13 +35,13 @@ MCU_CORE    = $(filter-out $(MCU_EXCLUDE),$(LIB_SRC))
 # Builds of the same sources: two configurations on picolibc (its printf
 # and strtod need no heap), and the control on newlib-nano. s32 sums the pair
 # terms in float blocks (SKC_PAIR_FLOAT_BLOCK, include/skelcal/pair_block.h:
-# the FPv4-SP has no double); s16 keeps the double path, because the blocks'
-# 9.8 KiB leave the STM32F407's 128 KiB 2 KiB short with the 16 KiB stack
-# reserve (tools/mcu/README.md, "Cycles"). d32 is s32 on the double path,
-# built only for the cycle benchmark's comparison.
+# the FPv4-SP has no double), s16 too, with its stack in the STM32F407's CCM
+# (MCU_STACK_CCM: with it in SRAM the float blocks leave the 128 KiB 11 KiB
+# short). d32 is s32 on the double path, built only for the cycle
+# benchmark's comparison.
 MCU_SETS        = s32 s16 d32 newlib
 MCU_DEFS_s32    = --specs=picolibc.specs -DSKC_MAX_SENSORS=32 -DSKC_TREE_EVIDENCE=0 -DSKC_PAIR_FLOAT_BLOCK=1
-MCU_DEFS_s16    = --specs=picolibc.specs -DSKC_MAX_SENSORS=16 -DSKC_TREE_EVIDENCE=0 -DSKC_PAIR_FLOAT_BLOCK=0
+MCU_DEFS_s16    = --specs=picolibc.specs -DSKC_MAX_SENSORS=16 -DSKC_TREE_EVIDENCE=0 -DSKC_PAIR_FLOAT_BLOCK=1
 MCU_DEFS_d32    = --specs=picolibc.specs -DSKC_MAX_SENSORS=32 -DSKC_TREE_EVIDENCE=0 -DSKC_PAIR_FLOAT_BLOCK=0
 MCU_DEFS_newlib = --specs=nano.specs -DSKC_MAX_SENSORS=32 -DSKC_TREE_EVIDENCE=0 -DSKC_PAIR_FLOAT_BLOCK=1
 
@@ -55,17 +55,22 @@ MCU_TRAPS = $(foreach f,$(MCU_TRAP),-Wl,--wrap=$(f))
 # no --oslib: no read/write/exit/time underneath, so no I/O can link either.
 # -T comes last on purpose: picolibc.ld tests DEFINED(__stack_size), true only
 # for a --defsym given before the script.
-MCU_PICO_LD  = $(MCU_ARCH) --specs=picolibc.specs --crt0=minimal $(MCU_TRAPS) \
-               -Wl,--defsym=__stack_size=$(MCU_STACK) -Wl,--fatal-warnings
+MCU_PICO_LD  = $(MCU_ARCH) --specs=picolibc.specs --crt0=minimal $(MCU_TRAPS) -Wl,--fatal-warnings
+# the stack: MCU_STACK bytes reserved above .bss in the image's RAM ...
+MCU_STACK_RAM = -Wl,--defsym=__stack_size=$(MCU_STACK)
+# ... or the STM32F405/407's 64 KiB core-coupled RAM at 0x10000000 (CPU only,
+# no DMA: nothing else of the firmware needs it), so that the 128 KiB of SRAM
+# holds the calibrator with the float blocks (tools/mcu/README.md, "Which parts")
+MCU_STACK_CCM = -Wl,--defsym=__stack=0x10010000 -Wl,--defsym=__stack_size=0
 MCU_MEM      = -Wl,--defsym=__flash=$(1) -Wl,--defsym=__flash_size=$(2) \
                -Wl,--defsym=__ram=$(3) -Wl,--defsym=__ram_size=$(4)
 # The part each configuration is linked for, so that the linker checks the fit
 # (tools/mcu/README.md, "Which parts"): s32 the STM32F469/479 (2 MiB flash,
 # 320 KiB contiguous SRAM), s16 the STM32F405/407 (1 MiB flash, 128 KiB
 # contiguous SRAM; its 64 KiB CCM unused). report.sh tabulates other parts.
-MCU_MEM_s32  = $(call MCU_MEM,0x08000000,2048K,0x20000000,320K)
-MCU_MEM_s16  = $(call MCU_MEM,0x08000000,1024K,0x20000000,128K)
-MCU_MEM_qemu = $(call MCU_MEM,0x00000000,4096K,0x20000000,4096K)
+MCU_MEM_s32  = $(call MCU_MEM,0x08000000,2048K,0x20000000,320K) $(MCU_STACK_RAM)
+MCU_MEM_s16  = $(call MCU_MEM,0x08000000,1024K,0x20000000,128K) $(MCU_STACK_CCM)
+MCU_MEM_qemu = $(call MCU_MEM,0x00000000,4096K,0x20000000,4096K) $(MCU_STACK_RAM)
 
 MCU_QEMU_RUN = timeout 120 $(MCU_QEMU) -M mps2-an386 -nographic -monitor none -serial none \
                -semihosting-config enable=on,target=native -kernel
@@ -145,7 +150,7 @@ $(MCU_BUILD)/$(1)/skelcal-trace.elf: $$(MCU_OBJ_$(1)) $(MCU_BUILD)/$(1)/tools/mc
 	$$(Q)$$(MCU_CC) $$(MCU_PICO_LD) $$(MCU_MEM_qemu) -Wl,--gc-sections -Tpicolibc.ld \
 	  $$(filter %.o,$$^) -lm -o $$@
 endef
-MCU_TRACE_SETS = s32 s16
+MCU_TRACE_SETS = s32 d32
 $(foreach s,$(MCU_TRACE_SETS),$(eval $(call MCU_TRACE,$(s))))
 MCU_BENCH_ELF = $(foreach s,$(MCU_BENCH_SETS),$(MCU_BUILD)/$(s)/skelcal-bench.elf)
 

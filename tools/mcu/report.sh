@@ -95,8 +95,9 @@ fi
 
 echo
 echo "== firmware images (picolibc, trap on, no syscall layer): they linked, so no"
-echo "   function of the core needs a heap or an OS. arm-none-eabi-size (its bss"
-echo "   column includes the ${MCU_STACK}-byte stack reserve):"
+echo "   function of the core needs a heap or an OS. arm-none-eabi-size (s32's bss"
+echo "   column includes the ${MCU_STACK}-byte stack reserve; s16 has its stack in the"
+echo "   STM32F407's 64 KiB CCM, mcu.mk's MCU_STACK_CCM):"
 for s in s32 s16; do
     n=$([ $s = s32 ] && echo 32 || echo 16)
     e=$B/$s/skelcal-mcu.elf
@@ -117,7 +118,11 @@ for s in s32 s16; do
     echo "     with the $MCU_STACK-byte stack reserve: $((ram + MCU_STACK)) bytes ($(kib $((ram + MCU_STACK))));" \
         "a firmware with only calibrator + stream + stack: $(kib $((calib + stream + MCU_STACK)))"
     eval "need_$s=$((calib + stream + MCU_STACK))"
+    eval "ram_$s=$ram"
 done
+# shellcheck disable=SC2154
+echo "   s16 on the STM32F407, stack in the CCM: the 128 KiB SRAM holds data + bss, $(kib "$ram_s16"):" \
+    "$(kib $((131072 - ram_s16))) spare"
 # shellcheck disable=SC2154
 echo "   linked for: s32 the STM32F469's 320 KiB of contiguous SRAM, s16 the STM32F407's 128 KiB: both fit (the linker checks)"
 
@@ -143,7 +148,7 @@ while read -r part blk note; do
 done <<'EOF'
 nRF52832 64
 STM32F401xE 96
-STM32F405/407/415/417 128 (+64 KiB CCM: 192 KiB in all)
+STM32F405/407/415/417 128 (+64 KiB CCM: 192 KiB in all; with the stack in the CCM, 16 sensors fit: above)
 STM32F411xE/F446 128
 STM32F427/429/437/439 192 (+64 KiB CCM: 256 KiB in all)
 nRF52840 256
