@@ -8,7 +8,7 @@
 ** loop of known length before it measures anything, and prints
 ** "bench_error" and fails when QEMU does not give it.
 **
-** A binary tree of n bodies (ball joints, sensors 6 cm off each joint) moves
+** A binary tree of n bodies (ball joints, sensors 6-7 cm off each joint) moves
 ** at 240 Hz. For n = 8, 16 and 32 (up to SKC_MAX_SENSORS), with the hierarchy
 ** given and inferred: the instructions of each skc_calib_add_frame of the
 ** take's second second (sample validation, pair updates, slip watch of the
@@ -96,7 +96,9 @@ static void tree_pose(int n, double t)
         skc_axis_angle_to_matrix(ax, 0.5 * sin(1.1 * f * t + 2.0), A);
         skc_mat3_mul(T, A, B);
         skc_mat3_mul(pose[p].R, B, pose[k].R);
-        const double c[3] = {0.02, 0.03, 0.05}, l[3] = {-0.03, 0.02, -0.05};
+        /* siblings' joints 4 cm apart on the parent: at one point, any
+        ** two siblings would fit a joint there as well as their own */
+        const double c[3] = {0.02, 0.03, 0.05}, l[3] = {-0.03, k % 2 ? 0.02 : -0.02, -0.05};
         double lw[3], cw[3];
         skc_mat3_apply(pose[p].R, l, lw);
         skc_mat3_apply(pose[k].R, c, cw);

@@ -1,7 +1,10 @@
 #!/bin/sh
 # budget.sh: the real-time budget of the core on a Cortex-M4F, from what
 # `make mcu-bench` measured (tools/mcu/README.md, "Cycles").
-# Usage: sh tools/mcu/budget.sh BUILD_DIR
+# Usage: sh tools/mcu/budget.sh BUILD_DIR [README]
+# With README, the lines between its "<!-- budget.sh -->" and
+# "<!-- /budget.sh -->" are replaced by what this prints (make mcu-bench
+# does so for tools/mcu/README.md).
 #
 # Reads BUILD_DIR/{s32,d32}/bench.txt (instructions per frame in, per solve,
 # per joint, and per frame through the Flock of Birds parser; tools/mcu/bench.c)
@@ -17,9 +20,27 @@
 # the UART's interrupts, the output and slack. "without validation" is the
 # same load less the validation, so that a cheaper validation slots in.
 # Fails when the trace's instruction count of a frame and the timer's
-# disagree by more than 10% (two frames of one take: they differ by ~2%).
+# disagree by more than 10% (two frames of one take: they differ by ~2%),
+# or when a benchmark's solve did not find every joint of its tree.
 set -e
 B=$1
+if [ $# -ge 2 ]; then
+    out=$(sh "$0" "$B")
+    printf '%s\n' "$out"
+    grep -q '^<!-- budget.sh -->$' "$2" && grep -q '^<!-- /budget.sh -->$' "$2" ||
+        { echo "budget: $2 has no <!-- budget.sh --> ... <!-- /budget.sh --> block" >&2; exit 1; }
+    printf '%s\n' "$out" | awk -v f="$2" '
+        { new = new $0 "\n" }
+        END {
+            while ((getline l < f) > 0) {
+                if (l == "<!-- /budget.sh -->") { skip = 0; printf "\n%s\n", new }
+                if (!skip) print l
+                if (l == "<!-- budget.sh -->") skip = 1
+            }
+        }' > "$2.tmp" && mv "$2.tmp" "$2"
+    echo "budget: the table written into $2"
+    exit 0
+fi
 WEIGH_HZ=${WEIGH_HZ:-60}
 for f in s32/bench.txt d32/bench.txt s32/cycles.txt d32/cycles.txt; do
     [ -s "$B/$f" ] || { echo "budget: $B/$f is missing (make mcu-bench)" >&2; exit 1; }
@@ -49,6 +70,11 @@ function bench(path, set,   line, mode, n) {
         if (mode == "given" || mode == "inferred") {
             F[set, mode, n] = val(line, "frame_insn"); S[set, mode, n] = val(line, "solve_insn")
             J[set, mode, n] = val(line, "joint_insn")
+            if (val(line, "joints_right") != n - 1) {
+                printf "budget: %s: the benchmark solved %d of the %d joints right (%s)\n", path,
+                    val(line, "joints_right"), n - 1, line > "/dev/stderr"
+                exit 1
+            }
             W[set, mode, n] = val(line, "weigh_insn"); WM[set, mode, n] = val(line, "weigh_max_insn")
             SW[set, mode, n] = val(line, "weighed_solve_insn")
         } else if (mode == "validate") {
@@ -92,8 +118,8 @@ BEGIN {
     printf "every %.0f frames), so the tree is renewed every pairs / %d s. load = (240 x (validation +\n", 240 / WH, WH
     print "rest + parse) + solve) / clock; fits when load <= 80%."
     print ""
-    print "| path | sensors | hierarchy | pairs | validation kcyc/frame | rest kcyc/frame | parse kcyc/frame | solve kcyc/s | of it weighing | tree every | load 180 MHz (F469) | without validation | load 168 MHz (F407) | without validation |"
-    print "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    print "| path | sensors | hierarchy | pairs | validation kcyc/frame | rest kcyc/frame | parse kcyc/frame | solve kcyc/s | of it weighing | tree every | load 180 MHz (F469) | without validation | load 168 MHz (F407) | without validation | validation that fits 180 MHz, cyc/sample |"
+    print "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     for (p = 0; p < 2; p++) {
         set = p == 0 ? "s" : "d"
         for (n = 8; n <= 32; n *= 2)
@@ -116,11 +142,14 @@ BEGIN {
                 nov = sec - 240 * va
                 l180 = 100 * sec / 180e6; l168 = 100 * sec / 168e6
                 n180 = 100 * nov / 180e6; n168 = 100 * nov / 168e6
-                printf "| %s | %d | %s | %d | %.0f | %.0f | %.0f | %.0f | %.0f | %s | %.0f%% %s | %.0f%% %s | %s | %s |\n",
+                # the validation per sample that would leave the 180 MHz load at 80%
+                room = (0.8 * 180e6 - nov) / (240 * n)
+                printf "| %s | %d | %s | %d | %.0f | %.0f | %.0f | %.0f | %.0f | %s | %.0f%% %s | %.0f%% %s | %s | %s | %s |\n",
                     set == "s" ? "float" : "double", n, mode, np, va / 1e3, rest / 1e3, pa / 1e3,
                     so / 1e3, we / 1e3, every, l180, (l180 <= 80 ? "fits" : "no"), n180, (n180 <= 80 ? "fits" : "no"),
                     (n > 16 ? "(RAM: 16 at most)" : sprintf("%.0f%% %s", l168, l168 <= 80 ? "fits" : "no")),
-                    (n > 16 ? "" : sprintf("%.0f%% %s", n168, n168 <= 80 ? "fits" : "no"))
+                    (n > 16 ? "" : sprintf("%.0f%% %s", n168, n168 <= 80 ? "fits" : "no")),
+                    (room > 0 ? sprintf("%.0f (now %.0f)", room, va / n) : "none")
             }
     }
     print ""

@@ -186,7 +186,8 @@ mcu-run: $(MCU_BUILD)/s32/skelcal-mcu-qemu.elf $(MCU_BUILD)/s16/skelcal-mcu-qemu
 	@$(MAKE) --no-print-directory mcu-bench
 
 # Instructions counted under QEMU, turned into cycles and the 240 Hz budget
-# (tools/mcu/budget.sh; tools/mcu/README.md, "Cycles").
+# (tools/mcu/budget.sh; tools/mcu/README.md, "Cycles"), which it also writes
+# into tools/mcu/README.md ("Budget at 240 Hz").
 # Cycles per instruction of the traced kernels: QEMU logs every instruction
 # (-singlestep -d exec), cycles.sh weighs each by the M4's timings; minutes,
 # so kept until the core changes.
@@ -200,7 +201,7 @@ mcu-bench: $(MCU_BENCH_ELF) $(foreach s,$(MCU_TRACE_SETS),$(MCU_BUILD)/$(s)/cycl
 	@set -e; for s in $(MCU_BENCH_SETS); do $(MCU_QEMU_BENCH) $(MCU_BUILD)/$$s/skelcal-bench.elf \
 	  > $(MCU_BUILD)/$$s/bench.txt 2>&1 || { cat $(MCU_BUILD)/$$s/bench.txt; \
 	  echo "mcu-bench: $(MCU_BUILD)/$$s/skelcal-bench.elf failed"; exit 1; }; done
-	@sh tools/mcu/budget.sh $(MCU_BUILD)
+	@sh tools/mcu/budget.sh $(MCU_BUILD) tools/mcu/README.md
 
 mcu-clean:
 	rm -rf $(MCU_BUILD)
