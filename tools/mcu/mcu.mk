@@ -67,7 +67,7 @@ MCU_MEM      = -Wl,--defsym=__flash=$(1) -Wl,--defsym=__flash_size=$(2) \
 # The part each configuration is linked for, so that the linker checks the fit
 # (tools/mcu/README.md, "Which parts"): s32 the STM32F469/479 (2 MiB flash,
 # 320 KiB contiguous SRAM), s16 the STM32F405/407 (1 MiB flash, 128 KiB
-# contiguous SRAM; its 64 KiB CCM unused). report.sh tabulates other parts.
+# contiguous SRAM; the stack in its 64 KiB CCM). report.sh tabulates other parts.
 MCU_MEM_s32  = $(call MCU_MEM,0x08000000,2048K,0x20000000,320K) $(MCU_STACK_RAM)
 MCU_MEM_s16  = $(call MCU_MEM,0x08000000,1024K,0x20000000,128K) $(MCU_STACK_CCM)
 MCU_MEM_qemu = $(call MCU_MEM,0x00000000,4096K,0x20000000,4096K) $(MCU_STACK_RAM)
