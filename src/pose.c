@@ -60,18 +60,61 @@ void skc_pose_track_init(struct skc_pose_track *tr)
     *tr = (struct skc_pose_track){0};
 }
 
-static double dist3(const double a[3], const double b[3])
-{
-    double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
-    return sqrt(dx * dx + dy * dy + dz * dz);
-}
-
 static int all_finite(const double *v, int n)
 {
     for (int i = 0; i < n; i++)
         if (!isfinite(v[i]))
             return 0;
     return 1;
+}
+
+/* The comparisons of a correctly rounded sqrt against a bound, decided from
+** the square where the square is clearly on one side (a relative 1e-12 is
+** thousands of roundings of either side), by the sqrt itself where it is
+** not: the same answer as taking the sqrt always, without its cost in the
+** common case (a library call of ~850 instructions on an FPU without
+** double). */
+static double sq3(const double a[3], const double b[3])
+{
+    double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+    return dx * dx + dy * dy + dz * dz;
+}
+
+/* sqrt(x) <= b */
+static int sqrt_le(double x, double b)
+{
+    if (b > 1e-100 && b < 1e100) {
+        double b2 = b * b;
+        if (x < b2 * (1.0 - 1e-12))
+            return 1;
+        if (x > b2 * (1.0 + 1e-12))
+            return 0;
+    }
+    return sqrt(x) <= b;
+}
+
+/* sqrt(x) < b */
+static int sqrt_lt(double x, double b)
+{
+    if (b > 1e-100 && b < 1e100) {
+        double b2 = b * b;
+        if (x < b2 * (1.0 - 1e-12))
+            return 1;
+        if (x > b2 * (1.0 + 1e-12))
+            return 0;
+    }
+    return sqrt(x) < b;
+}
+
+/* sqrt(x) <= sqrt(y): the sqrt is monotonic, so x <= y decides it; above,
+** two squares a relative 1e-12 apart have sqrts apart too */
+static int sqrt_le_sqrt(double x, double y)
+{
+    if (x <= y)
+        return 1;
+    if (x > y * (1.0 + 1e-12))
+        return 0;
+    return sqrt(x) <= sqrt(y);
 }
 
 /* Orientation of s into out->R; 0 with *reason on refusal. */
@@ -83,9 +126,15 @@ static int check_rotation(const struct skc_sample *s, struct skc_pose *out,
             *reason = SKC_POSE_NONFINITE;
             return 0;
         }
-        double n = sqrt(s->q[0] * s->q[0] + s->q[1] * s->q[1] + s->q[2] * s->q[2] +
-                        s->q[3] * s->q[3]);
-        if (fabs(n - 1.0) > SKC_QUAT_NORM_TOL) {
+        double n2 = s->q[0] * s->q[0] + s->q[1] * s->q[1] + s->q[2] * s->q[2] +
+                    s->q[3] * s->q[3];
+        /* |n - 1| <= tol is (1 - tol)^2 <= n^2 <= (1 + tol)^2: clearly inside,
+        ** no sqrt; near either end (or a tolerance too wide for the
+        ** squares), the sqrt */
+        const double tol = SKC_QUAT_NORM_TOL;
+        int inside = tol < 0.5 && n2 > (1.0 - tol) * (1.0 - tol) * (1.0 + 1e-12) &&
+                     n2 < (1.0 + tol) * (1.0 + tol) * (1.0 - 1e-12);
+        if (!inside && fabs(sqrt(n2) - 1.0) > SKC_QUAT_NORM_TOL) {
             *reason = SKC_POSE_QUAT_NORM;
             return 0;
         }
@@ -163,6 +212,63 @@ static int predict(const struct skc_pose_track *tr, double time_s, int even, dou
     return 1;
 }
 
+/* The rotation half of the spike test, exactly: the last step (prev -> last)
+** again, scaled to r = dt / dt0, and the angle from that prediction to R
+** over bound_rad. */
+static int rot_off_exact(const struct skc_pose_track *tr, double r, const double R[9],
+                         double bound_rad)
+{
+    double dR[9], q[4], Rstep[9], Rpred[9], E[9];
+    skc_mat3_tmul(tr->prev_R, tr->last_R, dR);
+    skc_matrix_to_quat(dR, q);
+    double half = acos(q[0] > 1.0 ? 1.0 : q[0]), sh = sin(half);
+    double axis[3] = {1, 0, 0};
+    if (sh > 1e-12)
+        for (int i = 0; i < 3; i++)
+            axis[i] = q[1 + i] / sh;
+    skc_axis_angle_to_matrix(axis, 2.0 * half * r, Rstep);
+    skc_mat3_mul(tr->last_R, Rstep, Rpred);
+    skc_mat3_tmul(Rpred, R, E);
+    return angle_of(E) > bound_rad;
+}
+
+/* The same decision, cheaply where it is clear. For rotations A, B at angle
+** th apart, |A - B|^2 (Frobenius) = 8 sin^2(th / 2): a distance, unchanged
+** by a rotation applied to both, and growing with th over [0, pi]. From the
+** triangle inequality through last_R,
+**   |Rpred - R| <= |last_R - R| + |I - Rstep|,
+** Rstep turning r times the last step's angle a, so
+**   |I - Rstep|^2 = 8 sin^2(r a / 2) <= 8 (r a / 2)^2, and a / 2 = asin(s),
+**   s^2 = |prev_R - last_R|^2 / 8, asin(s) <= s / sqrt(1 - s^2) <= s / (1 - s^2);
+** and (x + y)^2 <= 2 (x^2 + y^2). The threshold's side: 8 sin^2(B / 2) with
+** sin(x) >= x - x^3 / 6 (B <= pi). So the sample is on course when
+**   2 (|last_R - R|^2 + 8 r^2 s^2 / (1 - s^2)^2) + margin < 8 (B/2 - (B/2)^3 / 6)^2.
+** The margin (1e-5 of the squared distance, whose threshold is over 0.02 for
+** B >= SKC_SPIKE_DEG) covers the roundings of both this and the exact path,
+** whose prediction is ~1e-8 rad off where the step is ~1e-8 rad (its acos
+** of a cosine near 1): ~1e-14 in the squares, 1e-6 at most in the cross
+** terms. Otherwise, and for every sample off course, the exact test: a
+** spike is always judged by it. */
+static int rot_off(const struct skc_pose_track *tr, double r, const double R[9], double bound_rad)
+{
+    if (bound_rad > 3.1416) /* over pi: acos never exceeds it */
+        return 0;
+    double x = 0.5 * bound_rad, sx = x - x * x * x * (1.0 / 6.0);
+    double a2 = 0.0, s2 = 0.0;
+    for (int i = 0; i < 9; i++) {
+        double e = tr->last_R[i] - R[i], f = tr->prev_R[i] - tr->last_R[i];
+        a2 += e * e;
+        s2 += f * f;
+    }
+    s2 *= 0.125;
+    if (s2 < 0.5) {
+        double u = 1.0 - s2, e2 = 8.0 * r * r * s2 / (u * u);
+        if (2.0 * (a2 + e2) + 1e-5 < 8.0 * sx * sx)
+            return 0;
+    }
+    return rot_off_exact(tr, r, R, bound_rad);
+}
+
 /* The spike test (see the top of this file); counts the run in tr. */
 static int is_spike(struct skc_pose_track *tr, double time_s, const struct skc_pose *p)
 {
@@ -176,19 +282,7 @@ static int is_spike(struct skc_pose_track *tr, double time_s, const struct skc_p
     double dd = 0.5 * dt * (dt + dt0); /* the second difference's a -> offset */
     double bound = SKC_SPIKE_M + SKC_MAX_ACCEL_M_S2 * dd;
     double bound_rad = (SKC_SPIKE_DEG + SKC_MAX_ANG_ACCEL_DEG_S2 * dd) * 0.017453292519943295;
-    /* rotation: the last step (prev -> last) again, scaled to dt */
-    double dR[9], q[4], Rstep[9], Rpred[9], E[9];
-    skc_mat3_tmul(tr->prev_R, tr->last_R, dR);
-    skc_matrix_to_quat(dR, q);
-    double half = acos(q[0] > 1.0 ? 1.0 : q[0]), sh = sin(half);
-    double axis[3] = {1, 0, 0};
-    if (sh > 1e-12)
-        for (int i = 0; i < 3; i++)
-            axis[i] = q[1 + i] / sh;
-    skc_axis_angle_to_matrix(axis, 2.0 * half * r, Rstep);
-    skc_mat3_mul(tr->last_R, Rstep, Rpred);
-    skc_mat3_tmul(Rpred, p->R, E);
-    int spike = dist3(p->t, pred) > bound || angle_of(E) > bound_rad;
+    int spike = !sqrt_le(sq3(p->t, pred), bound) || rot_off(tr, r, p->R, bound_rad);
     if (!spike || tr->spikes >= SKC_SPIKE_RUN) {
         tr->spikes = 0;
         return 0;
@@ -206,8 +300,8 @@ enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc
     }
     if (!check_rotation(s, out, reason))
         return SKC_POSE_REJECT;
-    double r = sqrt(s->t_m[0] * s->t_m[0] + s->t_m[1] * s->t_m[1] + s->t_m[2] * s->t_m[2]);
-    if (r > SKC_MAX_RANGE_M || s->saturated) {
+    double r2 = s->t_m[0] * s->t_m[0] + s->t_m[1] * s->t_m[1] + s->t_m[2] * s->t_m[2];
+    if (s->saturated || !sqrt_le(r2, SKC_MAX_RANGE_M)) {
         *reason = SKC_POSE_RANGE;
         return SKC_POSE_REJECT;
     }
@@ -224,7 +318,7 @@ enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc
     } else {
         double dt = timed && !isnan(tr->last_time_s) ? s->time_s - tr->last_time_s : 0.0;
         double bound = reach_in(tr, dt);
-        double d_as_is = dist3(s->t_m, tr->last_t), d_mirror = dist3(mirror, tr->last_t);
+        double d_as_is2 = sq3(s->t_m, tr->last_t), d_mirror2 = sq3(mirror, tr->last_t);
         /* Which of t and -t the sensor is at: the one that continues the
         ** track's course, nearer to the constant-velocity prediction where
         ** there is one. The last position alone cannot tell once the sensor
@@ -237,17 +331,17 @@ enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc
         ** image was followed for good (test_pose: the sweep). */
         double pred[3];
         int course = predict(tr, s->time_s, 0, pred); /* none without stamps */
-        int as_is_nearer = course ? dist3(s->t_m, pred) <= dist3(mirror, pred)
-                                  : d_as_is <= d_mirror;
+        int as_is_nearer = course ? sqrt_le_sqrt(sq3(s->t_m, pred), sq3(mirror, pred))
+                                  : sqrt_le_sqrt(d_as_is2, d_mirror2);
         /* near the transmitter t and -t are nearly the same place: without a
         ** course no flip can be told there, take it as measured */
-        int near = !course && 2.0 * r < SKC_HEMI_MIN_SEP_M;
+        int near = !course && sqrt_lt(r2, 0.5 * SKC_HEMI_MIN_SEP_M); /* 2 r < sep */
         /* after a gap no new flip can start (below): as measured, if it fits */
         int gap = !tr->flipped && dt > SKC_FLIP_MAX_GAP_S;
-        if (d_as_is <= bound && (near || gap || as_is_nearer)) {
+        if (sqrt_le(d_as_is2, bound) && (near || gap || as_is_nearer)) {
             for (int i = 0; i < 3; i++)
                 out->t[i] = s->t_m[i];
-        } else if (d_mirror <= bound && (tr->flipped || dt <= SKC_FLIP_MAX_GAP_S)) {
+        } else if (sqrt_le(d_mirror2, bound) && (tr->flipped || dt <= SKC_FLIP_MAX_GAP_S)) {
             for (int i = 0; i < 3; i++)
                 out->t[i] = mirror[i];
             v = SKC_POSE_CORRECT;
@@ -255,7 +349,7 @@ enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc
         } else {
             /* A jump. Several in a row that agree: the sensor is over there. */
             double pdt = timed && tr->pending > 0 ? s->time_s - tr->pending_time_s : 0.0;
-            int agrees = tr->pending > 0 && dist3(s->t_m, tr->pending_t) <= reach_in(NULL, pdt);
+            int agrees = tr->pending > 0 && sqrt_le(sq3(s->t_m, tr->pending_t), reach_in(NULL, pdt));
             tr->pending = agrees ? tr->pending + 1 : 1;
             if (tr->pending == 1)
                 tr->pending_since_s = s->time_s;
@@ -289,7 +383,7 @@ enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc
     if ((v == SKC_POSE_CORRECT && *reason == SKC_POSE_REACQUIRED) || sdt > SKC_SPIKE_GAP_S) {
         tr->have_speed = 0;
     } else if (sdt >= SKC_SPEED_MIN_DT_S) {
-        double sp = dist3(out->t, tr->last_t) / sdt;
+        double sp = sqrt(sq3(out->t, tr->last_t)) / sdt;
         tr->speed_m_s = sp < SKC_MAX_SPEED_M_S ? sp : SKC_MAX_SPEED_M_S;
         tr->have_speed = 1;
     }

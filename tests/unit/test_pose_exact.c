@@ -1,0 +1,609 @@
+/*
+** test_pose_exact.c: skc_pose_check, which decides from squares and cheap
+** bounds wherever they are clear, against the straightforward exact check
+** it replaced (below, verbatim but for the names: a sqrt for every distance
+** and norm, acos and sin for every rotation), sample by sample: the same
+** verdict, reason, pose to the last bit, and track state. The samples are
+** random motion and adversarial ones placed at every threshold of the
+** check, from a relative 1e-16 to 1e-1 either side: quaternion norm, range,
+** the jump and mirror bounds, which of t and -t is nearer, the transmitter's
+** neighbourhood, the spike test's position and rotation bounds, the stamps'
+** ratios, and garbage.
+*/
+#include "testutil.h"
+
+#include "sim/rng.h"
+#include "skelcal/pose.h"
+
+/* ---- the reference: the exact check ------------------------------------- */
+
+static double ref_dist3(const double a[3], const double b[3])
+{
+    double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+    return sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+static int ref_all_finite(const double *v, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (!isfinite(v[i]))
+            return 0;
+    return 1;
+}
+
+/* Orientation of s into out->R; 0 with *reason on refusal. */
+static int ref_check_rotation(const struct skc_sample *s, struct skc_pose *out,
+                          enum skc_pose_reason *reason)
+{
+    if (s->form == SKC_ROT_QUAT) {
+        if (!ref_all_finite(s->q, 4)) {
+            *reason = SKC_POSE_NONFINITE;
+            return 0;
+        }
+        double n = sqrt(s->q[0] * s->q[0] + s->q[1] * s->q[1] + s->q[2] * s->q[2] +
+                        s->q[3] * s->q[3]);
+        if (fabs(n - 1.0) > SKC_QUAT_NORM_TOL) {
+            *reason = SKC_POSE_QUAT_NORM;
+            return 0;
+        }
+        skc_quat_to_matrix(s->q, out->R);
+        return 1;
+    }
+    if (s->form != SKC_ROT_MATRIX || !ref_all_finite(s->R, 9)) {
+        *reason = SKC_POSE_NONFINITE;
+        return 0;
+    }
+    /* max |R^T R - I| and the determinant */
+    double G[9], worst = 0.0;
+    skc_mat3_tmul(s->R, s->R, G);
+    for (int i = 0; i < 9; i++) {
+        double e = fabs(G[i] - (i % 4 == 0 ? 1.0 : 0.0));
+        worst = e > worst ? e : worst;
+    }
+    const double *R = s->R;
+    double det = R[0] * (R[4] * R[8] - R[5] * R[7]) - R[1] * (R[3] * R[8] - R[5] * R[6]) +
+                 R[2] * (R[3] * R[7] - R[4] * R[6]);
+    if (worst > SKC_ORTHO_TOL || det <= 0.0) {
+        *reason = SKC_POSE_NOT_ROTATION;
+        return 0;
+    }
+    /* Re-orthonormalise through the quaternion: for a matrix this close to a
+    ** rotation it lands on (first order) the nearest rotation. */
+    double q[4];
+    skc_matrix_to_quat(s->R, q);
+    skc_quat_to_matrix(q, out->R);
+    return 1;
+}
+
+/* Rotation angle (rad) of R. */
+static double ref_angle_of(const double R[9])
+{
+    double c = 0.5 * (R[0] + R[4] + R[8] - 1.0);
+    return acos(c > 1.0 ? 1.0 : c < -1.0 ? -1.0 : c);
+}
+
+/* How far a sensor can get in dt s (config.h): limbs within reach of a
+** running trunk, and from the speed it had no farther than the strongest push
+** a body gives carries it. */
+static double ref_reach_in(const struct skc_pose_track *tr, double dt)
+{
+    double limb = SKC_MAX_SPEED_M_S * dt;
+    double r = SKC_MAX_BODY_SPEED_M_S * dt + (limb < SKC_MAX_REACH_M ? limb : SKC_MAX_REACH_M);
+    if (tr && tr->have_speed) {
+        double course = tr->speed_m_s * dt + 0.5 * SKC_MAX_PUSH_M_S2 * dt * dt;
+        r = course < r ? course : r;
+    }
+    return r + SKC_JUMP_SLACK_M;
+}
+
+/* The constant-velocity prediction at time_s from the last two accepted
+** samples into pred; 0 where there is none (fewer than two, no stamps, a
+** gap over SKC_SPIKE_GAP_S). even: only where the stamps are even enough for
+** the spike test's bound (repeated rows and jitter are not): the new
+** interval at most twice the last, and at least a quarter of it, since the
+** last may span up to SKC_SPIKE_RUN refused samples (at 0.5 the test was
+** off right after every refused sample half the time: the Liberty's
+** millisecond stamps at 120 Hz give 8 / 17; a record with its w's sign bit
+** flipped, 127 degrees off, got in there); else wherever the last interval
+** is long enough to measure a velocity (SKC_SPEED_MIN_DT_S). */
+static int ref_predict(const struct skc_pose_track *tr, double time_s, int even, double pred[3])
+{
+    double dt = time_s - tr->last_time_s, dt0 = tr->last_time_s - tr->prev_time_s;
+    if (!tr->have2 || !(dt > 0.0) || !(dt0 > 0.0) || dt > SKC_SPIKE_GAP_S ||
+        dt0 > SKC_SPIKE_GAP_S)
+        return 0;
+    double r = dt / dt0;
+    if (even ? r < 0.25 || r > 2.0 : dt0 < SKC_SPEED_MIN_DT_S)
+        return 0;
+    for (int i = 0; i < 3; i++)
+        pred[i] = tr->last_t[i] + (tr->last_t[i] - tr->prev_t[i]) * r;
+    return 1;
+}
+
+/* The spike test (see the top of this file); counts the run in tr. */
+static int ref_is_spike(struct skc_pose_track *tr, double time_s, const struct skc_pose *p)
+{
+    double pred[3];
+    if (!ref_predict(tr, time_s, 1, pred)) {
+        tr->spikes = 0;
+        return 0;
+    }
+    double dt = time_s - tr->last_time_s, dt0 = tr->last_time_s - tr->prev_time_s;
+    double r = dt / dt0;
+    double dd = 0.5 * dt * (dt + dt0); /* the second difference's a -> offset */
+    double bound = SKC_SPIKE_M + SKC_MAX_ACCEL_M_S2 * dd;
+    double bound_rad = (SKC_SPIKE_DEG + SKC_MAX_ANG_ACCEL_DEG_S2 * dd) * 0.017453292519943295;
+    /* rotation: the last step (prev -> last) again, scaled to dt */
+    double dR[9], q[4], Rstep[9], Rpred[9], E[9];
+    skc_mat3_tmul(tr->prev_R, tr->last_R, dR);
+    skc_matrix_to_quat(dR, q);
+    double half = acos(q[0] > 1.0 ? 1.0 : q[0]), sh = sin(half);
+    double axis[3] = {1, 0, 0};
+    if (sh > 1e-12)
+        for (int i = 0; i < 3; i++)
+            axis[i] = q[1 + i] / sh;
+    skc_axis_angle_to_matrix(axis, 2.0 * half * r, Rstep);
+    skc_mat3_mul(tr->last_R, Rstep, Rpred);
+    skc_mat3_tmul(Rpred, p->R, E);
+    int spike = ref_dist3(p->t, pred) > bound || ref_angle_of(E) > bound_rad;
+    if (!spike || tr->spikes >= SKC_SPIKE_RUN) {
+        tr->spikes = 0;
+        return 0;
+    }
+    tr->spikes++;
+    return 1;
+}
+
+static enum skc_pose_verdict ref_pose_check(struct skc_pose_track *tr, const struct skc_sample *s,
+                                            struct skc_pose *out, enum skc_pose_reason *reason)
+{
+    if (!ref_all_finite(s->t_m, 3)) {
+        *reason = SKC_POSE_NONFINITE;
+        return SKC_POSE_REJECT;
+    }
+    if (!ref_check_rotation(s, out, reason))
+        return SKC_POSE_REJECT;
+    double r = sqrt(s->t_m[0] * s->t_m[0] + s->t_m[1] * s->t_m[1] + s->t_m[2] * s->t_m[2]);
+    if (r > SKC_MAX_RANGE_M || s->saturated) {
+        *reason = SKC_POSE_RANGE;
+        return SKC_POSE_REJECT;
+    }
+    int timed = !isnan(s->time_s);
+    if (timed && (!isfinite(s->time_s) || (tr->have && s->time_s < tr->last_time_s))) {
+        *reason = SKC_POSE_TIME;
+        return SKC_POSE_REJECT;
+    }
+    double mirror[3] = {-s->t_m[0], -s->t_m[1], -s->t_m[2]};
+    enum skc_pose_verdict v = SKC_POSE_ACCEPT;
+    if (!tr->have) {
+        for (int i = 0; i < 3; i++)
+            out->t[i] = s->t_m[i];
+    } else {
+        double dt = timed && !isnan(tr->last_time_s) ? s->time_s - tr->last_time_s : 0.0;
+        double bound = ref_reach_in(tr, dt);
+        double d_as_is = ref_dist3(s->t_m, tr->last_t), d_mirror = ref_dist3(mirror, tr->last_t);
+        /* Which of t and -t the sensor is at: the one that continues the
+        ** track's course, nearer to the constant-velocity prediction where
+        ** there is one. The last position alone cannot tell once the sensor
+        ** moves about as far between samples as t is from -t: a hand
+        ** sweeping past the transmitter on the mirrored side at 5 m/s
+        ** (4 cm a frame, 2|t| 6 cm) had its image taken as measured (near,
+        ** below), the joints refused it and put the track back, the next
+        ** samples, judged against a position two and three frames old, were
+        ** nearer to it as the image, and after SKC_OUTLIER_RUN refusals the
+        ** image was followed for good (test_pose: the sweep). */
+        double pred[3];
+        int course = ref_predict(tr, s->time_s, 0, pred); /* none without stamps */
+        int as_is_nearer = course ? ref_dist3(s->t_m, pred) <= ref_dist3(mirror, pred)
+                                  : d_as_is <= d_mirror;
+        /* near the transmitter t and -t are nearly the same place: without a
+        ** course no flip can be told there, take it as measured */
+        int near = !course && 2.0 * r < SKC_HEMI_MIN_SEP_M;
+        /* after a gap no new flip can start (below): as measured, if it fits */
+        int gap = !tr->flipped && dt > SKC_FLIP_MAX_GAP_S;
+        if (d_as_is <= bound && (near || gap || as_is_nearer)) {
+            for (int i = 0; i < 3; i++)
+                out->t[i] = s->t_m[i];
+        } else if (d_mirror <= bound && (tr->flipped || dt <= SKC_FLIP_MAX_GAP_S)) {
+            for (int i = 0; i < 3; i++)
+                out->t[i] = mirror[i];
+            v = SKC_POSE_CORRECT;
+            *reason = SKC_POSE_HEMISPHERE;
+        } else {
+            /* A jump. Several in a row that agree: the sensor is over there. */
+            double pdt = timed && tr->pending > 0 ? s->time_s - tr->pending_time_s : 0.0;
+            int agrees = tr->pending > 0 && ref_dist3(s->t_m, tr->pending_t) <= ref_reach_in(NULL, pdt);
+            tr->pending = agrees ? tr->pending + 1 : 1;
+            if (tr->pending == 1)
+                tr->pending_since_s = s->time_s;
+            tr->pending_time_s = s->time_s;
+            for (int i = 0; i < 3; i++)
+                tr->pending_t[i] = s->t_m[i];
+            int settled = timed ? tr->pending >= SKC_REACQUIRE_SAMPLES &&
+                                      s->time_s - tr->pending_since_s >= SKC_REACQUIRE_S
+                                : tr->pending >= 6 * SKC_REACQUIRE_SAMPLES;
+            if (!settled) {
+                *reason = SKC_POSE_JUMP;
+                return SKC_POSE_REJECT;
+            }
+            for (int i = 0; i < 3; i++)
+                out->t[i] = s->t_m[i];
+            v = SKC_POSE_CORRECT;
+            *reason = SKC_POSE_REACQUIRED;
+        }
+    }
+    if (tr->have && timed && !isnan(tr->last_time_s) &&
+        !(v == SKC_POSE_CORRECT && *reason == SKC_POSE_REACQUIRED)) {
+        if (ref_is_spike(tr, s->time_s, out)) {
+            *reason = SKC_POSE_SPIKE;
+            return SKC_POSE_REJECT;
+        }
+    }
+    /* the speed the next sample starts from; over intervals too short to
+    ** measure it (repeated stamps) the last estimate stands; across a gap
+    ** (a dropout, out of range) it is unknown */
+    double sdt = timed && tr->have && !isnan(tr->last_time_s) ? s->time_s - tr->last_time_s : 0.0;
+    if ((v == SKC_POSE_CORRECT && *reason == SKC_POSE_REACQUIRED) || sdt > SKC_SPIKE_GAP_S) {
+        tr->have_speed = 0;
+    } else if (sdt >= SKC_SPEED_MIN_DT_S) {
+        double sp = ref_dist3(out->t, tr->last_t) / sdt;
+        tr->speed_m_s = sp < SKC_MAX_SPEED_M_S ? sp : SKC_MAX_SPEED_M_S;
+        tr->have_speed = 1;
+    }
+    if (tr->have) {
+        memcpy(tr->prev_t, tr->last_t, sizeof tr->prev_t);
+        memcpy(tr->prev_R, tr->last_R, sizeof tr->prev_R);
+        tr->prev_time_s = tr->last_time_s;
+        tr->have2 = 1;
+    }
+    memcpy(tr->last_R, out->R, sizeof tr->last_R);
+    tr->have = 1;
+    tr->pending = 0;
+    tr->flipped = v == SKC_POSE_CORRECT && *reason == SKC_POSE_HEMISPHERE;
+    for (int i = 0; i < 3; i++)
+        tr->last_t[i] = out->t[i];
+    tr->last_time_s = timed ? s->time_s : tr->last_time_s;
+    return v;
+}
+
+/* ---- the generator ------------------------------------------------------ */
+
+static struct skc_sim_rng rng;
+
+static double uni(double a, double b)
+{
+    return a + (b - a) * skc_sim_rng_uniform(&rng);
+}
+
+static int pick(int n)
+{
+    return (int)(skc_sim_rng_uniform(&rng) * n) % n;
+}
+
+static void unit_vec(double v[3])
+{
+    double n;
+    do {
+        for (int i = 0; i < 3; i++)
+            v[i] = uni(-1.0, 1.0);
+        n = skc_v3_norm(v);
+    } while (n < 0.1 || n > 1.0);
+    for (int i = 0; i < 3; i++)
+        v[i] /= n;
+}
+
+/* A relative offset from a threshold: exactly on it, a few roundings, or
+** well away, either side. */
+static double nudge(void)
+{
+    static const double mag[] = {0.0, 1e-16, 3e-16, 1e-15, 1e-13, 1e-12, 3e-12, 1e-10,
+                                 1e-8, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1};
+    double m = mag[pick((int)(sizeof mag / sizeof mag[0]))];
+    return (pick(2) ? m : -m) * uni(0.5, 1.0);
+}
+
+/* The motion the samples follow: a body moving and turning smoothly. */
+struct motion {
+    double time_s, dt;
+    double p[3], v[3];
+    double R[9], w[3]; /* angular velocity, rad/s, world frame */
+};
+
+static void motion_init(struct motion *m)
+{
+    static const double rates[] = {1.0 / 240, 1.0 / 120, 1.0 / 30, 0.001, 0.02};
+    memset(m, 0, sizeof *m);
+    m->time_s = uni(0.0, 100.0);
+    m->dt = rates[pick(5)];
+    for (int i = 0; i < 3; i++) {
+        m->p[i] = uni(-1.5, 1.5);
+        m->v[i] = uni(-3.0, 3.0) * (pick(4) == 0 ? 5.0 : 1.0);
+        m->w[i] = uni(-8.0, 8.0) * (pick(4) == 0 ? 4.0 : 1.0);
+    }
+    double ax[3];
+    unit_vec(ax);
+    skc_axis_angle_to_matrix(ax, uni(0.0, 3.1), m->R);
+}
+
+static void motion_step(struct motion *m, double dt)
+{
+    m->time_s += dt;
+    for (int i = 0; i < 3; i++) {
+        m->v[i] += (uni(-50.0, 50.0) - 20.0 * m->p[i] - 2.0 * m->v[i]) * dt; /* kept near */
+        m->p[i] += m->v[i] * dt;
+        m->w[i] += uni(-500.0, 500.0) * dt;
+    }
+    double wn = skc_v3_norm(m->w), R[9];
+    if (wn > 0.0) {
+        double ax[3] = {m->w[0] / wn, m->w[1] / wn, m->w[2] / wn}, T[9];
+        skc_axis_angle_to_matrix(ax, wn * dt, T);
+        skc_mat3_mul(T, m->R, R);
+        skc_mat3_copy(m->R, R);
+    }
+}
+
+static void quat_of(const double R[9], double q[4])
+{
+    skc_matrix_to_quat(R, q);
+    if (pick(3) == 0) /* the same rotation, the other sign */
+        for (int i = 0; i < 4; i++)
+            q[i] = -q[i];
+}
+
+static void sample_of(const struct motion *m, double noise_m, double noise_rad,
+                      struct skc_sample *s)
+{
+    memset(s, 0, sizeof *s);
+    s->time_s = m->time_s;
+    for (int i = 0; i < 3; i++)
+        s->t_m[i] = m->p[i] + noise_m * skc_sim_rng_gauss(&rng);
+    double ax[3], E[9], R[9];
+    unit_vec(ax);
+    skc_axis_angle_to_matrix(ax, noise_rad * skc_sim_rng_gauss(&rng), E);
+    skc_mat3_mul(m->R, E, R);
+    s->form = SKC_ROT_QUAT;
+    quat_of(R, s->q);
+}
+
+/* What the reference's spike test would predict for a sample at time_s on
+** tr: position and rotation, and both bounds; 0 where it does not test. */
+static int spike_bounds(const struct skc_pose_track *tr, double time_s, double pred[3],
+                        double Rpred[9], double *bound, double *bound_rad)
+{
+    if (!tr->have || isnan(tr->last_time_s) || !ref_predict(tr, time_s, 1, pred))
+        return 0;
+    double dt = time_s - tr->last_time_s, dt0 = tr->last_time_s - tr->prev_time_s;
+    double r = dt / dt0, dd = 0.5 * dt * (dt + dt0);
+    *bound = SKC_SPIKE_M + SKC_MAX_ACCEL_M_S2 * dd;
+    *bound_rad = (SKC_SPIKE_DEG + SKC_MAX_ANG_ACCEL_DEG_S2 * dd) * 0.017453292519943295;
+    double dR[9], q[4], Rstep[9];
+    skc_mat3_tmul(tr->prev_R, tr->last_R, dR);
+    skc_matrix_to_quat(dR, q);
+    double half = acos(q[0] > 1.0 ? 1.0 : q[0]), sh = sin(half);
+    double axis[3] = {1, 0, 0};
+    if (sh > 1e-12)
+        for (int i = 0; i < 3; i++)
+            axis[i] = q[1 + i] / sh;
+    skc_axis_angle_to_matrix(axis, 2.0 * half * r, Rstep);
+    skc_mat3_mul(tr->last_R, Rstep, Rpred);
+    return 1;
+}
+
+/* The next interval: mostly the rate, sometimes at or about the spike
+** test's ratio limits (a quarter, twice), repeated, a gap, or backwards. */
+static double next_dt(const struct motion *m, const struct skc_pose_track *tr)
+{
+    double dt0 = tr->have2 ? tr->last_time_s - tr->prev_time_s : m->dt;
+    if (!(dt0 > 0.0 && dt0 < 0.05))
+        dt0 = m->dt;
+    switch (pick(16)) {
+    case 0:
+        return dt0 * 2.0 * (1.0 + nudge());
+    case 1:
+        return dt0 * 0.25 * (1.0 + nudge());
+    case 2:
+        return 0.0;
+    case 3:
+        return SKC_SPIKE_GAP_S * (1.0 + nudge());
+    case 4:
+        return SKC_FLIP_MAX_GAP_S * (1.0 + nudge());
+    case 5:
+        return SKC_SPEED_MIN_DT_S * (1.0 + nudge());
+    case 6:
+        return m->dt * uni(0.5, 1.5);
+    default:
+        return m->dt;
+    }
+}
+
+struct tally {
+    unsigned long n, verdict[3], reason[SKC_POSE_REASONS];
+};
+
+/* One sample through both; everything they give and keep must agree. */
+static void both(struct skc_pose_track *a, struct skc_pose_track *b, const struct skc_sample *s,
+                 struct tally *t)
+{
+    struct skc_pose pa, pb;
+    memset(&pa, 0, sizeof pa);
+    memset(&pb, 0, sizeof pb);
+    enum skc_pose_reason ra = SKC_POSE_REASONS, rb = SKC_POSE_REASONS;
+    enum skc_pose_verdict va = skc_pose_check(a, s, &pa, &ra);
+    enum skc_pose_verdict vb = ref_pose_check(b, s, &pb, &rb);
+    if (va != vb || ra != rb || memcmp(&pa, &pb, sizeof pa) != 0 ||
+        memcmp(a, b, sizeof *a) != 0) {
+        print_error("sample %lu: verdict %d / %d (reference), reason %s / %s; pose %s; "
+                    "track %s\n",
+                    t->n, (int)va, (int)vb, skc_pose_reason_str(ra), skc_pose_reason_str(rb),
+                    memcmp(&pa, &pb, sizeof pa) ? "differs" : "same",
+                    memcmp(a, b, sizeof *a) ? "differs" : "same");
+        fail();
+    }
+    t->n++;
+    t->verdict[va]++;
+    if (va != SKC_POSE_ACCEPT)
+        t->reason[ra]++;
+}
+
+static void run(uint64_t seed, long samples, struct tally *t)
+{
+    skc_sim_rng_seed(&rng, seed, 0, 0);
+    struct skc_pose_track a, b;
+    struct motion m;
+    for (long k = 0; k < samples; k++) {
+        if (k % 400 == 0) { /* a new track now and then */
+            memset(&a, 0, sizeof a);
+            memset(&b, 0, sizeof b);
+            skc_pose_track_init(&a);
+            skc_pose_track_init(&b);
+            motion_init(&m);
+        }
+        double dt = next_dt(&m, &b);
+        motion_step(&m, dt);
+        struct skc_sample s;
+        double noise_m = pick(2) ? 0.0018 : 0.0, noise_rad = pick(2) ? 0.0087 : 0.0;
+        sample_of(&m, noise_m, noise_rad, &s);
+        double pred[3], Rpred[9], bound, bound_rad, u[3];
+        int kind = pick(24);
+        switch (kind) {
+        case 0: case 1: case 2: /* the rotation on the spike bound */
+            if (spike_bounds(&b, s.time_s, pred, Rpred, &bound, &bound_rad)) {
+                double E[9], R[9];
+                unit_vec(u);
+                skc_axis_angle_to_matrix(u, bound_rad * (1.0 + nudge()), E);
+                if (pick(2))
+                    skc_mat3_mul(Rpred, E, R);
+                else
+                    skc_mat3_mul(E, Rpred, R);
+                quat_of(R, s.q);
+                if (pick(2))
+                    skc_v3_copy(s.t_m, pred);
+            }
+            break;
+        case 3: case 4: /* the position on the spike bound */
+            if (spike_bounds(&b, s.time_s, pred, Rpred, &bound, &bound_rad)) {
+                unit_vec(u);
+                for (int i = 0; i < 3; i++)
+                    s.t_m[i] = pred[i] + u[i] * bound * (1.0 + nudge());
+                if (pick(2))
+                    quat_of(Rpred, s.q);
+            }
+            break;
+        case 5: case 6: /* on the jump bound, as is or mirrored */
+            if (b.have) {
+                double dtl = isnan(b.last_time_s) ? 0.0 : s.time_s - b.last_time_s;
+                double reach = ref_reach_in(&b, dtl > 0.0 ? dtl : 0.0);
+                unit_vec(u);
+                double sign = pick(2) ? 1.0 : -1.0;
+                for (int i = 0; i < 3; i++)
+                    s.t_m[i] = sign * (b.last_t[i] + u[i] * reach * (1.0 + nudge()));
+            }
+            break;
+        case 7: /* a mirrored sample: a hemisphere flip */
+            for (int i = 0; i < 3; i++)
+                s.t_m[i] = -s.t_m[i];
+            break;
+        case 8: { /* t and -t equally near the course: t across it */
+            double c[3];
+            if (b.have2 && ref_predict(&b, s.time_s, 0, pred))
+                skc_v3_copy(c, pred);
+            else
+                skc_v3_copy(c, b.last_t);
+            double cn = skc_v3_norm(c);
+            if (cn > 0.0) {
+                double along = skc_v3_dot(s.t_m, c) / (cn * cn);
+                for (int i = 0; i < 3; i++)
+                    s.t_m[i] -= c[i] * along * (1.0 - nudge() * 1e-3);
+            }
+            break;
+        }
+        case 9: { /* the quaternion's norm on its tolerance */
+            double f = (pick(2) ? 1.0 + SKC_QUAT_NORM_TOL : 1.0 - SKC_QUAT_NORM_TOL) *
+                       (1.0 + nudge());
+            for (int i = 0; i < 4; i++)
+                s.q[i] *= f;
+            break;
+        }
+        case 10: { /* on the range limit, or by the transmitter */
+            double lim = pick(2) ? SKC_MAX_RANGE_M : 0.5 * SKC_HEMI_MIN_SEP_M;
+            double n = skc_v3_norm(s.t_m);
+            if (n > 0.0)
+                for (int i = 0; i < 3; i++)
+                    s.t_m[i] *= lim * (1.0 + nudge()) / n;
+            if (lim < 1.0 && pick(2)) { /* a track there */
+                for (int i = 0; i < 3; i++)
+                    m.p[i] = s.t_m[i];
+            }
+            break;
+        }
+        case 11: /* no stamps */
+            s.time_s = NAN;
+            break;
+        case 12: { /* garbage */
+            switch (pick(7)) {
+            case 0: s.t_m[pick(3)] = NAN; break;
+            case 1: s.q[pick(4)] = INFINITY; break;
+            case 2: s.time_s = -INFINITY; break;
+            case 3: s.time_s -= uni(0.0, 0.1); break;
+            case 4: s.saturated = 1; break;
+            case 5: memset(s.q, 0, sizeof s.q); break;
+            default: s.form = (enum skc_rot_form)7; break;
+            }
+            break;
+        }
+        case 13: case 14: { /* a matrix, quantised as the trackers send it, or
+                            ** on the orthonormality bound, or reflected */
+            double R[9];
+            skc_quat_to_matrix(s.q, R);
+            s.form = SKC_ROT_MATRIX;
+            int how = pick(4);
+            for (int i = 0; i < 9; i++)
+                s.R[i] = how == 0 ? R[i] : round(R[i] * 8192) / 8192;
+            if (how == 2)
+                s.R[pick(9)] += SKC_ORTHO_TOL * 0.5 * (1.0 + nudge()) * (pick(2) ? 1 : -1);
+            if (how == 3 && pick(4) == 0)
+                for (int i = 0; i < 3; i++)
+                    s.R[3 * i] = -s.R[3 * i];
+            break;
+        }
+        case 15: /* carried elsewhere */
+            for (int i = 0; pick(8) == 0 && i < 3; i++)
+                m.p[i] = uni(-1.5, 1.5);
+            break;
+        default: /* on course */
+            break;
+        }
+        both(&a, &b, &s, t);
+    }
+}
+
+static void test_same_decisions_as_the_exact_check(void **state)
+{
+    (void)state;
+    struct tally t;
+    memset(&t, 0, sizeof t);
+    for (uint64_t seed = 1; seed <= 8; seed++)
+        run(seed, 250000, &t);
+    printf("    %lu samples: accepted %lu, corrected %lu, rejected %lu;", t.n, t.verdict[0],
+           t.verdict[1], t.verdict[2]);
+    for (int r = 0; r < SKC_POSE_REASONS; r++)
+        if (t.reason[r])
+            printf(" %s %lu", skc_pose_reason_str((enum skc_pose_reason)r), t.reason[r]);
+    printf("\n");
+    /* every outcome was reached, so every threshold was met from both sides */
+    assert_true(t.verdict[SKC_POSE_ACCEPT] > t.n / 4);
+    static const enum skc_pose_reason seen[] = {
+        SKC_POSE_NONFINITE, SKC_POSE_QUAT_NORM, SKC_POSE_NOT_ROTATION, SKC_POSE_RANGE,
+        SKC_POSE_JUMP,      SKC_POSE_TIME,      SKC_POSE_HEMISPHERE,   SKC_POSE_REACQUIRED,
+        SKC_POSE_SPIKE};
+    for (size_t i = 0; i < sizeof seen / sizeof seen[0]; i++)
+        assert_true(t.reason[seen[i]] > 100);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_same_decisions_as_the_exact_check),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
