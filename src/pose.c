@@ -45,6 +45,14 @@
 #include <math.h>
 #include <string.h>
 
+/* The cheap tiers' arithmetic (pose.h, SKC_POSE_FLOAT): single precision
+** where the FPU has no double, else double. */
+#if SKC_POSE_FLOAT
+typedef float tier;
+#else
+typedef double tier;
+#endif
+
 static const char *const reason_names[SKC_POSE_REASONS] = {
     "nonfinite", "quat_norm", "not_rotation", "range",
     "jump", "time", "hemisphere", "reacquired", "spike", "outlier",
@@ -117,6 +125,77 @@ static int sqrt_le_sqrt(double x, double y)
     return sqrt(x) <= sqrt(y);
 }
 
+#if SKC_POSE_FLOAT
+/* The first tier in single precision: a distance and its rounding error
+** in one FPU instruction each. With u = 2^-24: each coordinate rounds by
+** u |a_i| and u |b_i| to float, their difference by u |d_i|, the sum of
+** squares and the sqrtf by ~2.5u relative; so |dist - |a - b|| <=
+** u (sum |a_i| + |b_i|) + 5u dist. err allows 4 times that, plus an
+** absolute 1e-37 for subnormals; an Inf or a coordinate too large for a
+** float makes err Inf, and so "unsure". */
+static float fdist(const double a[3], const double b[3], float *err)
+{
+    float s = 0.0f, m = 0.0f;
+    for (int i = 0; i < 3; i++) {
+        float x = (float)a[i], y = (float)b[i], d = x - y;
+        s += d * d;
+        m += fabsf(x) + fabsf(y);
+    }
+    float dist = sqrtf(s);
+    *err = 2.5e-7f * m + 1e-6f * dist + 1e-37f;
+    return dist;
+}
+
+/* |a - b| against bound from the float distance: 1 clearly under it, 0
+** clearly over (a relative 1e-6 beyond the error: far beyond any rounding
+** of the double test), -1 unsure. */
+static int fdist_side(const double a[3], const double b[3], double bound)
+{
+    if (!(bound > 1e-30 && bound < 1e30))
+        return -1;
+    float err, dist = fdist(a, b, &err), bf = (float)bound;
+    if (dist + err < bf * (1.0f - 1e-6f))
+        return 1;
+    if (dist - err > bf * (1.0f + 1e-6f))
+        return 0;
+    return -1;
+}
+#endif
+
+/* sqrt(sq3(a, b)) <= bound and < bound, as the double decides them */
+static int dist_le(const double a[3], const double b[3], double bound)
+{
+#if SKC_POSE_FLOAT
+    int f = fdist_side(a, b, bound);
+    if (f >= 0)
+        return f;
+#endif
+    return sqrt_le(sq3(a, b), bound);
+}
+
+static int dist_lt(const double a[3], const double b[3], double bound)
+{
+#if SKC_POSE_FLOAT
+    int f = fdist_side(a, b, bound);
+    if (f >= 0)
+        return f;
+#endif
+    return sqrt_lt(sq3(a, b), bound);
+}
+
+/* sqrt(sq3(a, c)) <= sqrt(sq3(b, c)), as the double decides it */
+static int nearer(const double a[3], const double b[3], const double c[3])
+{
+#if SKC_POSE_FLOAT
+    float ea, eb, da = fdist(a, c, &ea), db = fdist(b, c, &eb);
+    if ((da + ea) * (1.0f + 1e-6f) < (db - eb) * (1.0f - 1e-6f))
+        return 1;
+    if ((da - ea) * (1.0f - 1e-6f) > (db + eb) * (1.0f + 1e-6f))
+        return 0;
+#endif
+    return sqrt_le_sqrt(sq3(a, c), sq3(b, c));
+}
+
 /* Orientation of s into out->R; 0 with *reason on refusal. */
 static int check_rotation(const struct skc_sample *s, struct skc_pose *out,
                           enum skc_pose_reason *reason)
@@ -126,15 +205,19 @@ static int check_rotation(const struct skc_sample *s, struct skc_pose *out,
             *reason = SKC_POSE_NONFINITE;
             return 0;
         }
-        double n2 = s->q[0] * s->q[0] + s->q[1] * s->q[1] + s->q[2] * s->q[2] +
-                    s->q[3] * s->q[3];
-        /* |n - 1| <= tol is (1 - tol)^2 <= n^2 <= (1 + tol)^2: clearly inside,
-        ** no sqrt; near either end (or a tolerance too wide for the
-        ** squares), the sqrt */
-        const double tol = SKC_QUAT_NORM_TOL;
-        int inside = tol < 0.5 && n2 > (1.0 - tol) * (1.0 - tol) * (1.0 + 1e-12) &&
-                     n2 < (1.0 + tol) * (1.0 + tol) * (1.0 - 1e-12);
-        if (!inside && fabs(sqrt(n2) - 1.0) > SKC_QUAT_NORM_TOL) {
+        /* |n - 1| <= tol is (1 - tol)^2 <= n^2 <= (1 + tol)^2: clearly inside
+        ** (n^2 is off by 6 roundings at most: 4e-7 relative in float, 1e-5
+        ** allowed; 1e-15 in double, 1e-12 allowed), no sqrt; near either
+        ** end (or a tolerance too wide for the squares, or a quaternion a
+        ** float cannot hold), the sqrt */
+        const double tol = SKC_QUAT_NORM_TOL, g = SKC_POSE_FLOAT ? 1e-5 : 1e-12;
+        tier q0 = (tier)s->q[0], q1 = (tier)s->q[1], q2 = (tier)s->q[2], q3 = (tier)s->q[3];
+        tier n2 = q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3;
+        int inside = tol < 0.5 && n2 > (tier)((1.0 - tol) * (1.0 - tol) * (1.0 + g)) &&
+                     n2 < (tier)((1.0 + tol) * (1.0 + tol) * (1.0 - g));
+        if (!inside && fabs(sqrt(s->q[0] * s->q[0] + s->q[1] * s->q[1] + s->q[2] * s->q[2] +
+                                 s->q[3] * s->q[3]) -
+                            1.0) > SKC_QUAT_NORM_TOL) {
             *reason = SKC_POSE_QUAT_NORM;
             return 0;
         }
@@ -189,27 +272,32 @@ static double reach_in(const struct skc_pose_track *tr, double dt)
 }
 
 /* The constant-velocity prediction at time_s from the last two accepted
-** samples into pred; 0 where there is none (fewer than two, no stamps, a
-** gap over SKC_SPIKE_GAP_S). even: only where the stamps are even enough for
+** samples into pred, with the ratio of the intervals r = dt / dt0; 0 where
+** there is none (fewer than two, no stamps, a gap over SKC_SPIKE_GAP_S), else
+** the uses it serves, computed once for both. PRED_EVEN: where the stamps
+** are even enough for
 ** the spike test's bound (repeated rows and jitter are not): the new
 ** interval at most twice the last, and at least a quarter of it, since the
 ** last may span up to SKC_SPIKE_RUN refused samples (at 0.5 the test was
 ** off right after every refused sample half the time: the Liberty's
 ** millisecond stamps at 120 Hz give 8 / 17; a record with its w's sign bit
-** flipped, 127 degrees off, got in there); else wherever the last interval
-** is long enough to measure a velocity (SKC_SPEED_MIN_DT_S). */
-static int predict(const struct skc_pose_track *tr, double time_s, int even, double pred[3])
+** flipped, 127 degrees off, got in there). PRED_COURSE: the course the
+** hemisphere test follows, wherever the last interval is long enough to
+** measure a velocity (SKC_SPEED_MIN_DT_S). */
+enum { PRED_COURSE = 1, PRED_EVEN = 2 };
+static int predict(const struct skc_pose_track *tr, double time_s, double pred[3], double *ratio)
 {
     double dt = time_s - tr->last_time_s, dt0 = tr->last_time_s - tr->prev_time_s;
     if (!tr->have2 || !(dt > 0.0) || !(dt0 > 0.0) || dt > SKC_SPIKE_GAP_S ||
         dt0 > SKC_SPIKE_GAP_S)
         return 0;
     double r = dt / dt0;
-    if (even ? r < 0.25 || r > 2.0 : dt0 < SKC_SPEED_MIN_DT_S)
-        return 0;
-    for (int i = 0; i < 3; i++)
-        pred[i] = tr->last_t[i] + (tr->last_t[i] - tr->prev_t[i]) * r;
-    return 1;
+    int uses = (r < 0.25 || r > 2.0 ? 0 : PRED_EVEN) | (dt0 < SKC_SPEED_MIN_DT_S ? 0 : PRED_COURSE);
+    if (uses)
+        for (int i = 0; i < 3; i++)
+            pred[i] = tr->last_t[i] + (tr->last_t[i] - tr->prev_t[i]) * r;
+    *ratio = r;
+    return uses;
 }
 
 /* The rotation half of the spike test, exactly: the last step (prev -> last)
@@ -243,46 +331,49 @@ static int rot_off_exact(const struct skc_pose_track *tr, double r, const double
 ** and (x + y)^2 <= 2 (x^2 + y^2). The threshold's side: 8 sin^2(B / 2) with
 ** sin(x) >= x - x^3 / 6 (B <= pi). So the sample is on course when
 **   2 (|last_R - R|^2 + 8 r^2 s^2 / (1 - s^2)^2) + margin < 8 (B/2 - (B/2)^3 / 6)^2.
-** The margin (1e-5 of the squared distance, whose threshold is over 0.02 for
-** B >= SKC_SPIKE_DEG) covers the roundings of both this and the exact path,
-** whose prediction is ~1e-8 rad off where the step is ~1e-8 rad (its acos
-** of a cosine near 1): ~1e-14 in the squares, 1e-6 at most in the cross
-** terms. Otherwise, and for every sample off course, the exact test: a
-** spike is always judged by it. */
+** The margin covers the roundings of both this and the exact path, whose
+** prediction is ~1e-8 rad off where the step is ~1e-8 rad (the acos of a
+** cosine near 1): 1e-6 at most in the squares. In float (SKC_POSE_FLOAT,
+** u = 2^-24, entries of at most 1) each squared distance is off by ~70u
+** (4e-6) absolute at most, 8 r^2 s^2 / (1 - s^2)^2 (r <= 2, s^2 < 1/2) by
+** 2e-4: a margin of 1e-3; in double 1e-5. Either is small beside the
+** threshold (over 0.02 for B >= SKC_SPIKE_DEG). Otherwise, and for every
+** sample off course, the exact test: a spike is always judged by it. */
 static int rot_off(const struct skc_pose_track *tr, double r, const double R[9], double bound_rad)
 {
     if (bound_rad > 3.1416) /* over pi: acos never exceeds it */
         return 0;
-    double x = 0.5 * bound_rad, sx = x - x * x * x * (1.0 / 6.0);
-    double a2 = 0.0, s2 = 0.0;
+    const tier margin = (tier)(SKC_POSE_FLOAT ? 1e-3 : 1e-5);
+    tier x = (tier)0.5 * (tier)bound_rad, sx = x - x * x * x * ((tier)1 / (tier)6);
+    tier a2 = 0, s2 = 0;
     for (int i = 0; i < 9; i++) {
-        double e = tr->last_R[i] - R[i], f = tr->prev_R[i] - tr->last_R[i];
+        tier l = (tier)tr->last_R[i], e = l - (tier)R[i], f = (tier)tr->prev_R[i] - l;
         a2 += e * e;
         s2 += f * f;
     }
-    s2 *= 0.125;
-    if (s2 < 0.5) {
-        double u = 1.0 - s2, e2 = 8.0 * r * r * s2 / (u * u);
-        if (2.0 * (a2 + e2) + 1e-5 < 8.0 * sx * sx)
+    s2 *= (tier)0.125;
+    if (s2 < (tier)0.5) {
+        tier rt = (tier)r, u = 1 - s2, e2 = 8 * rt * rt * s2 / (u * u);
+        if (2 * (a2 + e2) + margin < 8 * sx * sx)
             return 0;
     }
     return rot_off_exact(tr, r, R, bound_rad);
 }
 
-/* The spike test (see the top of this file); counts the run in tr. */
-static int is_spike(struct skc_pose_track *tr, double time_s, const struct skc_pose *p)
+/* The spike test (see the top of this file) of p at time_s, from predict()'s
+** uses, pred and r; counts the run in tr. */
+static int is_spike(struct skc_pose_track *tr, double time_s, const struct skc_pose *p, int uses,
+                    const double pred[3], double r)
 {
-    double pred[3];
-    if (!predict(tr, time_s, 1, pred)) {
+    if (!(uses & PRED_EVEN)) {
         tr->spikes = 0;
         return 0;
     }
     double dt = time_s - tr->last_time_s, dt0 = tr->last_time_s - tr->prev_time_s;
-    double r = dt / dt0;
     double dd = 0.5 * dt * (dt + dt0); /* the second difference's a -> offset */
     double bound = SKC_SPIKE_M + SKC_MAX_ACCEL_M_S2 * dd;
     double bound_rad = (SKC_SPIKE_DEG + SKC_MAX_ANG_ACCEL_DEG_S2 * dd) * 0.017453292519943295;
-    int spike = !sqrt_le(sq3(p->t, pred), bound) || rot_off(tr, r, p->R, bound_rad);
+    int spike = !dist_le(p->t, pred, bound) || rot_off(tr, r, p->R, bound_rad);
     if (!spike || tr->spikes >= SKC_SPIKE_RUN) {
         tr->spikes = 0;
         return 0;
@@ -300,8 +391,8 @@ enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc
     }
     if (!check_rotation(s, out, reason))
         return SKC_POSE_REJECT;
-    double r2 = s->t_m[0] * s->t_m[0] + s->t_m[1] * s->t_m[1] + s->t_m[2] * s->t_m[2];
-    if (s->saturated || !sqrt_le(r2, SKC_MAX_RANGE_M)) {
+    static const double origin[3] = {0.0, 0.0, 0.0};
+    if (s->saturated || !dist_le(s->t_m, origin, SKC_MAX_RANGE_M)) {
         *reason = SKC_POSE_RANGE;
         return SKC_POSE_REJECT;
     }
@@ -312,13 +403,14 @@ enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc
     }
     double mirror[3] = {-s->t_m[0], -s->t_m[1], -s->t_m[2]};
     enum skc_pose_verdict v = SKC_POSE_ACCEPT;
+    double pred[3], pr = 0.0;
+    int uses = tr->have ? predict(tr, s->time_s, pred, &pr) : 0; /* none without stamps */
     if (!tr->have) {
         for (int i = 0; i < 3; i++)
             out->t[i] = s->t_m[i];
     } else {
         double dt = timed && !isnan(tr->last_time_s) ? s->time_s - tr->last_time_s : 0.0;
         double bound = reach_in(tr, dt);
-        double d_as_is2 = sq3(s->t_m, tr->last_t), d_mirror2 = sq3(mirror, tr->last_t);
         /* Which of t and -t the sensor is at: the one that continues the
         ** track's course, nearer to the constant-velocity prediction where
         ** there is one. The last position alone cannot tell once the sensor
@@ -329,19 +421,18 @@ enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc
         ** samples, judged against a position two and three frames old, were
         ** nearer to it as the image, and after SKC_OUTLIER_RUN refusals the
         ** image was followed for good (test_pose: the sweep). */
-        double pred[3];
-        int course = predict(tr, s->time_s, 0, pred); /* none without stamps */
-        int as_is_nearer = course ? sqrt_le_sqrt(sq3(s->t_m, pred), sq3(mirror, pred))
-                                  : sqrt_le_sqrt(d_as_is2, d_mirror2);
+        int course = uses & PRED_COURSE;
+        int as_is_nearer = course ? nearer(s->t_m, mirror, pred)
+                                  : nearer(s->t_m, mirror, tr->last_t);
         /* near the transmitter t and -t are nearly the same place: without a
         ** course no flip can be told there, take it as measured */
-        int near = !course && sqrt_lt(r2, 0.5 * SKC_HEMI_MIN_SEP_M); /* 2 r < sep */
+        int near = !course && dist_lt(s->t_m, origin, 0.5 * SKC_HEMI_MIN_SEP_M); /* 2 r < sep */
         /* after a gap no new flip can start (below): as measured, if it fits */
         int gap = !tr->flipped && dt > SKC_FLIP_MAX_GAP_S;
-        if (sqrt_le(d_as_is2, bound) && (near || gap || as_is_nearer)) {
+        if (dist_le(s->t_m, tr->last_t, bound) && (near || gap || as_is_nearer)) {
             for (int i = 0; i < 3; i++)
                 out->t[i] = s->t_m[i];
-        } else if (sqrt_le(d_mirror2, bound) && (tr->flipped || dt <= SKC_FLIP_MAX_GAP_S)) {
+        } else if (dist_le(mirror, tr->last_t, bound) && (tr->flipped || dt <= SKC_FLIP_MAX_GAP_S)) {
             for (int i = 0; i < 3; i++)
                 out->t[i] = mirror[i];
             v = SKC_POSE_CORRECT;
@@ -349,7 +440,7 @@ enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc
         } else {
             /* A jump. Several in a row that agree: the sensor is over there. */
             double pdt = timed && tr->pending > 0 ? s->time_s - tr->pending_time_s : 0.0;
-            int agrees = tr->pending > 0 && sqrt_le(sq3(s->t_m, tr->pending_t), reach_in(NULL, pdt));
+            int agrees = tr->pending > 0 && dist_le(s->t_m, tr->pending_t, reach_in(NULL, pdt));
             tr->pending = agrees ? tr->pending + 1 : 1;
             if (tr->pending == 1)
                 tr->pending_since_s = s->time_s;
@@ -371,7 +462,7 @@ enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc
     }
     if (tr->have && timed && !isnan(tr->last_time_s) &&
         !(v == SKC_POSE_CORRECT && *reason == SKC_POSE_REACQUIRED)) {
-        if (is_spike(tr, s->time_s, out)) {
+        if (is_spike(tr, s->time_s, out, uses, pred, pr)) {
             *reason = SKC_POSE_SPIKE;
             return SKC_POSE_REJECT;
         }

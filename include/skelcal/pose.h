@@ -67,6 +67,19 @@ enum skc_pose_verdict {
 
 void skc_pose_track_init(struct skc_pose_track *tr);
 
+/* How skc_pose_check decides cheaply where its thresholds are clear (from
+** squares and bounds, the sqrt / acos test only near them; the decisions
+** are the exact test's, either way): 1 in single precision, for an FPU
+** without double (the Cortex-M4F's FPv4-SP, where a double operation is a
+** library call), 0 in double. */
+#ifndef SKC_POSE_FLOAT
+#if defined(__ARM_FP) && !(__ARM_FP & 8)
+#define SKC_POSE_FLOAT 1
+#else
+#define SKC_POSE_FLOAT 0
+#endif
+#endif
+
 /* Validate one sample of the sensor tracked by tr (tr is updated). Checks in
 ** order: finite, rotation (quaternion norm or orthonormality; then
 ** normalised), range, time order, continuity (jump / hemisphere flip:

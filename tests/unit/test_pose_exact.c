@@ -584,7 +584,8 @@ static void test_same_decisions_as_the_exact_check(void **state)
     memset(&t, 0, sizeof t);
     for (uint64_t seed = 1; seed <= 8; seed++)
         run(seed, 250000, &t);
-    printf("    %lu samples: accepted %lu, corrected %lu, rejected %lu;", t.n, t.verdict[0],
+    printf("    SKC_POSE_FLOAT=%d, %lu samples: accepted %lu, corrected %lu, rejected %lu;",
+           SKC_POSE_FLOAT, t.n, t.verdict[0],
            t.verdict[1], t.verdict[2]);
     for (int r = 0; r < SKC_POSE_REASONS; r++)
         if (t.reason[r])
