@@ -111,13 +111,14 @@ $(eval $(call program,$(BIN)/skelcal-console,tools/skelcal-console $(TOOLS) $(CO
   tools/console/view,$(LIBCURSES)))
 
 BENCHES = $(BUILD)/bench/core $(BUILD)/bench/peers $(BUILD)/bench/load \
-          $(BUILD)/bench/latency $(BUILD)/bench/slip $(BUILD)/bench/accuracy
+          $(BUILD)/bench/latency $(BUILD)/bench/slip $(BUILD)/bench/accuracy $(BUILD)/bench/pose
 $(eval $(call program,$(BUILD)/bench/core,tools/bench/core $(BENCHLIB) tools/sim/rng,$(LIBLAPACKE)))
 $(eval $(call program,$(BUILD)/bench/peers,tools/bench/peers $(BENCHLIB) $(SIM),$(LIBLAPACKE)))
 $(eval $(call program,$(BUILD)/bench/load,tools/bench/load $(BENCHLIB) tools/sim/rng,$(LIBLAPACKE)))
 $(eval $(call program,$(BUILD)/bench/latency,tools/bench/latency tools/bench/measure $(TOOLS) $(SIM)))
 $(eval $(call program,$(BUILD)/bench/slip,tools/bench/slip tools/bench/measure $(SIM)))
 $(eval $(call program,$(BUILD)/bench/accuracy,tools/accuracy/accuracy $(ACCURACY) $(SIM)))
+$(eval $(call program,$(BUILD)/bench/pose,tools/bench/pose tools/bench/measure tools/sim/rng))
 $(eval $(call program,$(BUILD)/bench/soak,tools/bench/soak tools/bench/measure $(TOOLS) $(SIM)))
 
 .PHONY: all test unit e2e sanitize test-float bench bench-accuracy soak install uninstall clean deps \
