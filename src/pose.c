@@ -43,6 +43,7 @@
 #include "skelcal/pose.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 /* The cheap tiers' arithmetic (pose.h, SKC_POSE_FLOAT): single precision
@@ -68,10 +69,29 @@ void skc_pose_track_init(struct skc_pose_track *tr)
     *tr = (struct skc_pose_track){0};
 }
 
+/* isfinite and isnan from the bits: without an FPU for double, the
+** macros are library comparisons */
+static uint64_t bits_of(double x)
+{
+    uint64_t b;
+    memcpy(&b, &x, sizeof b);
+    return b;
+}
+
+static int finite_bits(double x)
+{
+    return (bits_of(x) >> 52 & 0x7ffu) != 0x7ffu;
+}
+
+static int nan_bits(double x)
+{
+    return (bits_of(x) & 0x7fffffffffffffffu) > 0x7ff0000000000000u;
+}
+
 static int all_finite(const double *v, int n)
 {
     for (int i = 0; i < n; i++)
-        if (!isfinite(v[i]))
+        if (!finite_bits(v[i]))
             return 0;
     return 1;
 }
@@ -396,8 +416,8 @@ enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc
         *reason = SKC_POSE_RANGE;
         return SKC_POSE_REJECT;
     }
-    int timed = !isnan(s->time_s);
-    if (timed && (!isfinite(s->time_s) || (tr->have && s->time_s < tr->last_time_s))) {
+    int timed = !nan_bits(s->time_s);
+    if (timed && (!finite_bits(s->time_s) || (tr->have && s->time_s < tr->last_time_s))) {
         *reason = SKC_POSE_TIME;
         return SKC_POSE_REJECT;
     }
@@ -409,7 +429,7 @@ enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc
         for (int i = 0; i < 3; i++)
             out->t[i] = s->t_m[i];
     } else {
-        double dt = timed && !isnan(tr->last_time_s) ? s->time_s - tr->last_time_s : 0.0;
+        double dt = timed && !nan_bits(tr->last_time_s) ? s->time_s - tr->last_time_s : 0.0;
         double bound = reach_in(tr, dt);
         /* Which of t and -t the sensor is at: the one that continues the
         ** track's course, nearer to the constant-velocity prediction where
@@ -460,7 +480,7 @@ enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc
             *reason = SKC_POSE_REACQUIRED;
         }
     }
-    if (tr->have && timed && !isnan(tr->last_time_s) &&
+    if (tr->have && timed && !nan_bits(tr->last_time_s) &&
         !(v == SKC_POSE_CORRECT && *reason == SKC_POSE_REACQUIRED)) {
         if (is_spike(tr, s->time_s, out, uses, pred, pr)) {
             *reason = SKC_POSE_SPIKE;
@@ -470,7 +490,7 @@ enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc
     /* the speed the next sample starts from; over intervals too short to
     ** measure it (repeated stamps) the last estimate stands; across a gap
     ** (a dropout, out of range) it is unknown */
-    double sdt = timed && tr->have && !isnan(tr->last_time_s) ? s->time_s - tr->last_time_s : 0.0;
+    double sdt = timed && tr->have && !nan_bits(tr->last_time_s) ? s->time_s - tr->last_time_s : 0.0;
     if ((v == SKC_POSE_CORRECT && *reason == SKC_POSE_REACQUIRED) || sdt > SKC_SPIKE_GAP_S) {
         tr->have_speed = 0;
     } else if (sdt >= SKC_SPEED_MIN_DT_S) {
