@@ -166,19 +166,27 @@ static float fdist(const double a[3], const double b[3], float *err)
     return dist;
 }
 
-/* |a - b| against bound from the float distance: 1 clearly under it, 0
-** clearly over (a relative 1e-6 beyond the error: far beyond any rounding
-** of the double test), -1 unsure. */
+/* |a - b| against a bound bf known to a relative rel (a float of the double
+** bound: 1e-6, far beyond its rounding and the double test's; a bound
+** computed in float: 2e-6, beyond the ten roundings of its formula) from the
+** float distance: 1 clearly under it, 0 clearly over, -1 unsure. */
+static int fdist_side_f(const double a[3], const double b[3], float bf, float rel)
+{
+    if (!(bf > 1e-30f && bf < 1e30f))
+        return -1;
+    float err, dist = fdist(a, b, &err);
+    if (dist + err < bf * (1.0f - rel))
+        return 1;
+    if (dist - err > bf * (1.0f + rel))
+        return 0;
+    return -1;
+}
+
 static int fdist_side(const double a[3], const double b[3], double bound)
 {
     if (!(bound > 1e-30 && bound < 1e30))
         return -1;
-    float err, dist = fdist(a, b, &err), bf = (float)bound;
-    if (dist + err < bf * (1.0f - 1e-6f))
-        return 1;
-    if (dist - err > bf * (1.0f + 1e-6f))
-        return 0;
-    return -1;
+    return fdist_side_f(a, b, (float)bound, 1e-6f);
 }
 #endif
 
@@ -291,6 +299,39 @@ static double reach_in(const struct skc_pose_track *tr, double dt)
     return r + SKC_JUMP_SLACK_M;
 }
 
+#if SKC_POSE_FLOAT
+/* reach_in in float, each step rounding once on positive terms */
+static float reach_in_f(const struct skc_pose_track *tr, double dt)
+{
+    float t = (float)dt, limb = (float)SKC_MAX_SPEED_M_S * t;
+    float r = (float)SKC_MAX_BODY_SPEED_M_S * t +
+              (limb < (float)SKC_MAX_REACH_M ? limb : (float)SKC_MAX_REACH_M);
+    if (tr->have_speed) {
+        float course = (float)tr->speed_m_s * t + (float)(0.5 * SKC_MAX_PUSH_M_S2) * t * t;
+        r = course < r ? course : r;
+    }
+    return r + (float)SKC_JUMP_SLACK_M;
+}
+#endif
+
+/* |a - last_t| <= reach_in(tr, dt), as the double decides it; the exact
+** bound is computed once, into *bound (*have), when the float cannot tell */
+static int within_reach(const double a[3], const struct skc_pose_track *tr, double dt,
+                        double *bound, int *have)
+{
+#if SKC_POSE_FLOAT
+    if (!*have && dt >= 0.0) {
+        int side = fdist_side_f(a, tr->last_t, reach_in_f(tr, dt), 2e-6f);
+        if (side >= 0)
+            return side;
+    }
+#endif
+    if (!*have)
+        *bound = reach_in(tr, dt);
+    *have = 1;
+    return sqrt_le(sq3(a, tr->last_t), *bound);
+}
+
 /* The constant-velocity prediction at time_s from the last two accepted
 ** samples into pred, with the ratio of the intervals r = dt / dt0; 0 where
 ** there is none (fewer than two, no stamps, a gap over SKC_SPIKE_GAP_S), else
@@ -359,10 +400,10 @@ static int rot_off_exact(const struct skc_pose_track *tr, double r, const double
 ** 2e-4: a margin of 1e-3; in double 1e-5. Either is small beside the
 ** threshold (over 0.02 for B >= SKC_SPIKE_DEG). Otherwise, and for every
 ** sample off course, the exact test: a spike is always judged by it. */
-static int rot_off(const struct skc_pose_track *tr, double r, const double R[9], double bound_rad)
+static int rot_clear(const struct skc_pose_track *tr, double r, const double R[9], tier bound_rad)
 {
-    if (bound_rad > 3.1416) /* over pi: acos never exceeds it */
-        return 0;
+    if (bound_rad > (tier)3.142) /* over pi: acos never exceeds it */
+        return 1;
     const tier margin = (tier)(SKC_POSE_FLOAT ? 1e-3 : 1e-5);
     tier x = (tier)0.5 * (tier)bound_rad, sx = x - x * x * x * ((tier)1 / (tier)6);
     tier a2 = 0, s2 = 0;
@@ -375,9 +416,9 @@ static int rot_off(const struct skc_pose_track *tr, double r, const double R[9],
     if (s2 < (tier)0.5) {
         tier rt = (tier)r, u = 1 - s2, e2 = 8 * rt * rt * s2 / (u * u);
         if (2 * (a2 + e2) + margin < 8 * sx * sx)
-            return 0;
+            return 1;
     }
-    return rot_off_exact(tr, r, R, bound_rad);
+    return 0;
 }
 
 /* The spike test (see the top of this file) of p at time_s, from predict()'s
@@ -390,10 +431,27 @@ static int is_spike(struct skc_pose_track *tr, double time_s, const struct skc_p
         return 0;
     }
     double dt = time_s - tr->last_time_s, dt0 = tr->last_time_s - tr->prev_time_s;
-    double dd = 0.5 * dt * (dt + dt0); /* the second difference's a -> offset */
-    double bound = SKC_SPIKE_M + SKC_MAX_ACCEL_M_S2 * dd;
-    double bound_rad = (SKC_SPIKE_DEG + SKC_MAX_ANG_ACCEL_DEG_S2 * dd) * 0.017453292519943295;
-    int spike = !dist_le(p->t, pred, bound) || rot_off(tr, r, p->R, bound_rad);
+    int spike;
+#if SKC_POSE_FLOAT
+    /* the bounds in float (ten roundings at most), the exact ones only
+    ** where the float cannot tell */
+    float dtf = (float)dt, ddf = 0.5f * dtf * (dtf + (float)dt0);
+    int side = fdist_side_f(p->t, pred, (float)SKC_SPIKE_M + (float)SKC_MAX_ACCEL_M_S2 * ddf, 2e-6f);
+    float brf = ((float)SKC_SPIKE_DEG + (float)SKC_MAX_ANG_ACCEL_DEG_S2 * ddf) *
+                (float)0.017453292519943295;
+    if (side == 0) {
+        spike = 1;
+    } else if (side == 1 && rot_clear(tr, r, p->R, brf)) {
+        spike = 0;
+    } else
+#endif
+    {
+        double dd = 0.5 * dt * (dt + dt0); /* the second difference's a -> offset */
+        double bound = SKC_SPIKE_M + SKC_MAX_ACCEL_M_S2 * dd;
+        double bound_rad = (SKC_SPIKE_DEG + SKC_MAX_ANG_ACCEL_DEG_S2 * dd) * 0.017453292519943295;
+        spike = !dist_le(p->t, pred, bound) ||
+                (!rot_clear(tr, r, p->R, (tier)bound_rad) && rot_off_exact(tr, r, p->R, bound_rad));
+    }
     if (!spike || tr->spikes >= SKC_SPIKE_RUN) {
         tr->spikes = 0;
         return 0;
@@ -430,7 +488,8 @@ enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc
             out->t[i] = s->t_m[i];
     } else {
         double dt = timed && !nan_bits(tr->last_time_s) ? s->time_s - tr->last_time_s : 0.0;
-        double bound = reach_in(tr, dt);
+        double bound = 0.0; /* reach_in(tr, dt), when needed */
+        int have_bound = 0;
         /* Which of t and -t the sensor is at: the one that continues the
         ** track's course, nearer to the constant-velocity prediction where
         ** there is one. The last position alone cannot tell once the sensor
@@ -449,10 +508,11 @@ enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc
         int near = !course && dist_lt(s->t_m, origin, 0.5 * SKC_HEMI_MIN_SEP_M); /* 2 r < sep */
         /* after a gap no new flip can start (below): as measured, if it fits */
         int gap = !tr->flipped && dt > SKC_FLIP_MAX_GAP_S;
-        if (dist_le(s->t_m, tr->last_t, bound) && (near || gap || as_is_nearer)) {
+        if (within_reach(s->t_m, tr, dt, &bound, &have_bound) && (near || gap || as_is_nearer)) {
             for (int i = 0; i < 3; i++)
                 out->t[i] = s->t_m[i];
-        } else if (dist_le(mirror, tr->last_t, bound) && (tr->flipped || dt <= SKC_FLIP_MAX_GAP_S)) {
+        } else if (within_reach(mirror, tr, dt, &bound, &have_bound) &&
+                   (tr->flipped || dt <= SKC_FLIP_MAX_GAP_S)) {
             for (int i = 0; i < 3; i++)
                 out->t[i] = mirror[i];
             v = SKC_POSE_CORRECT;
