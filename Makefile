@@ -179,9 +179,13 @@ test-robust:
 # Not test_calib: it holds centres to 1e-9 m of the truth and reads the pair
 # sums between solves, where the float path is within 1e-7 m and a block behind.
 FLOAT_TESTS = test_pair_block test_slip
+# The sample validation's single-precision tier (SKC_POSE_FLOAT, pose.h: the
+# Cortex-M4F's), here on the host: the same decisions as the exact check.
+POSEF_TESTS = test_pose_exact test_pose test_cmu test_wire_faults test_real
 test-float:
 	$(call variant,build-float,-DSKC_PAIR_FLOAT_BLOCK=1,$(FLOAT_TESTS))
 	$(call variant,build-float-ev,-DSKC_PAIR_FLOAT_BLOCK=1 -DSKC_TREE_EVIDENCE=1,test_pair_block)
+	$(call variant,build-posef,-DSKC_POSE_FLOAT=1,$(POSEF_TESTS))
 
 # The wire-fault test over more seeds than make test runs (3).
 FAULT_SEEDS ?= 10
