@@ -39,6 +39,18 @@
 ** Range. Farther than SKC_MAX_RANGE_M, or a position the tracker itself
 ** marks as at its limit (a word at full scale: skc_sample.saturated), is out
 ** of range: where the sensor really is, is unknown.
+**
+** Cost. Every decision is the one the plain exact check makes (a sqrt for
+** each distance and norm; for the spike test the last step through a
+** quaternion, acos, sin and an axis-angle matrix, and the acos of the
+** error's trace: tools/bench/pose_ref.h keeps it, tests/unit/
+** test_pose_exact.c compares the two sample by sample), but reached cheaply
+** where it is clear: squares against squared bounds, the rotation from the
+** Frobenius distances of the matrices (rot_clear), each with a margin far
+** beyond its roundings; only a sample that near a threshold, or off course,
+** takes the exact path. Where the FPU has no double (SKC_POSE_FLOAT) that
+** first tier is single precision, with its own error bounds, before the
+** squares in double.
 */
 #include "skelcal/pose.h"
 
@@ -108,8 +120,8 @@ static double sq3(const double a[3], const double b[3])
     return dx * dx + dy * dy + dz * dz;
 }
 
-/* sqrt(x) <= b */
-static int sqrt_le(double x, double b)
+/* sqrt(x) against b: 1 clearly under, 0 clearly over, -1 too near to tell */
+static int sqrt_side(double x, double b)
 {
     if (b > 1e-100 && b < 1e100) {
         double b2 = b * b;
@@ -118,20 +130,20 @@ static int sqrt_le(double x, double b)
         if (x > b2 * (1.0 + 1e-12))
             return 0;
     }
-    return sqrt(x) <= b;
+    return -1;
 }
 
-/* sqrt(x) < b */
+/* sqrt(x) <= b, and sqrt(x) < b */
+static int sqrt_le(double x, double b)
+{
+    int side = sqrt_side(x, b);
+    return side >= 0 ? side : sqrt(x) <= b;
+}
+
 static int sqrt_lt(double x, double b)
 {
-    if (b > 1e-100 && b < 1e100) {
-        double b2 = b * b;
-        if (x < b2 * (1.0 - 1e-12))
-            return 1;
-        if (x > b2 * (1.0 + 1e-12))
-            return 0;
-    }
-    return sqrt(x) < b;
+    int side = sqrt_side(x, b);
+    return side >= 0 ? side : sqrt(x) < b;
 }
 
 /* sqrt(x) <= sqrt(y): the sqrt is monotonic, so x <= y decides it; above,
