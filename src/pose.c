@@ -348,8 +348,8 @@ static int within_reach(const double a[3], const struct skc_pose_track *tr, doub
 ** samples into pred, with the ratio of the intervals r = dt / dt0; 0 where
 ** there is none (fewer than two, no stamps, a gap over SKC_SPIKE_GAP_S), else
 ** the uses it serves, computed once for both. PRED_EVEN: where the stamps
-** are even enough for
-** the spike test's bound (repeated rows and jitter are not): the new
+** are even enough for the spike test's bound (repeated rows and jitter are
+** not): the new
 ** interval at most twice the last, and at least a quarter of it, since the
 ** last may span up to SKC_SPIKE_RUN refused samples (at 0.5 the test was
 ** off right after every refused sample half the time: the Liberty's
@@ -410,8 +410,9 @@ static int rot_off_exact(const struct skc_pose_track *tr, double r, const double
 ** u = 2^-24, entries of at most 1) each squared distance is off by ~70u
 ** (4e-6) absolute at most, 8 r^2 s^2 / (1 - s^2)^2 (r <= 2, s^2 < 1/2) by
 ** 2e-4: a margin of 1e-3; in double 1e-5. Either is small beside the
-** threshold (over 0.02 for B >= SKC_SPIKE_DEG). Otherwise, and for every
-** sample off course, the exact test: a spike is always judged by it. */
+** threshold (over 0.02 for B >= SKC_SPIKE_DEG). 1 when clear; otherwise,
+** and for every sample off course, the caller takes the exact test: a spike
+** is always judged by it. */
 static int rot_clear(const struct skc_pose_track *tr, double r, const double R[9], tier bound_rad)
 {
     if (bound_rad > (tier)3.142) /* over pi: acos never exceeds it */
