@@ -111,13 +111,14 @@ $(eval $(call program,$(BIN)/skelcal-console,tools/skelcal-console $(TOOLS) $(CO
   tools/console/view,$(LIBCURSES)))
 
 BENCHES = $(BUILD)/bench/core $(BUILD)/bench/peers $(BUILD)/bench/load \
-          $(BUILD)/bench/latency $(BUILD)/bench/slip $(BUILD)/bench/accuracy
+          $(BUILD)/bench/latency $(BUILD)/bench/slip $(BUILD)/bench/accuracy $(BUILD)/bench/pose
 $(eval $(call program,$(BUILD)/bench/core,tools/bench/core $(BENCHLIB) tools/sim/rng,$(LIBLAPACKE)))
 $(eval $(call program,$(BUILD)/bench/peers,tools/bench/peers $(BENCHLIB) $(SIM),$(LIBLAPACKE)))
 $(eval $(call program,$(BUILD)/bench/load,tools/bench/load $(BENCHLIB) tools/sim/rng,$(LIBLAPACKE)))
 $(eval $(call program,$(BUILD)/bench/latency,tools/bench/latency tools/bench/measure tools/bench/tracker $(TOOLS) $(SIM)))
 $(eval $(call program,$(BUILD)/bench/slip,tools/bench/slip tools/bench/measure $(SIM)))
 $(eval $(call program,$(BUILD)/bench/accuracy,tools/accuracy/accuracy $(ACCURACY) $(SIM)))
+$(eval $(call program,$(BUILD)/bench/pose,tools/bench/pose tools/bench/measure tools/sim/rng))
 $(eval $(call program,$(BUILD)/bench/soak,tools/bench/soak tools/bench/measure tools/bench/tracker $(TOOLS) $(SIM)))
 
 .PHONY: all test unit e2e sanitize test-float bench bench-accuracy soak install uninstall clean deps \
@@ -192,10 +193,14 @@ test-robust:
 # sums between solves, where the float path is within 1e-7 m and a block behind.
 # tests/slip_paths.sh then holds the float build's slips to the double build's.
 FLOAT_TESTS = test_pair_block test_slip
+# The sample validation's single-precision tier (SKC_POSE_FLOAT, pose.h: the
+# Cortex-M4F's), here on the host: the same decisions as the exact check.
+POSEF_TESTS = test_pose_exact test_pose test_cmu test_wire_faults test_real
 test-float: $(BUILD)/tests/unit/test_slip
 	$(call variant,build-float,-DSKC_PAIR_FLOAT_BLOCK=1,$(FLOAT_TESTS))
 	@sh tests/slip_paths.sh $(BUILD)/tests/unit/test_slip build-float/tests/unit/test_slip
 	$(call variant,build-float-ev,-DSKC_PAIR_FLOAT_BLOCK=1 -DSKC_TREE_EVIDENCE=1,test_pair_block)
+	$(call variant,build-posef,-DSKC_POSE_FLOAT=1,$(POSEF_TESTS))
 
 # The wire-fault test over more seeds than make test runs (3).
 FAULT_SEEDS ?= 10
