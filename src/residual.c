@@ -19,6 +19,8 @@ static const struct skc_joint *fit_at(const struct skc_calib *c, int i, double t
     *segment = 0;
     for (int e = 0; e < c->slip.n_events; e++) {
         const struct skc_slip_event *ev = &c->slip.ev[e];
+        if (ev->transient)
+            continue; /* fitted as one segment with the frames around it */
         for (int k = 0; k < ev->n_joints; k++) {
             if (ev->before[k].child != i)
                 continue;

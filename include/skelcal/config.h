@@ -338,6 +338,11 @@
 #ifndef SKC_LOOKBACK_NAME
 #define SKC_LOOKBACK_NAME 1.2
 #endif
+/* Bins of the coarse search for a live slip's onset (then frame by frame
+** within two of them): memory SKC_SLIP_SEG_MAX x (BINS + 2) pair sums. */
+#ifndef SKC_LOOKBACK_LOCATE_BINS
+#define SKC_LOOKBACK_LOCATE_BINS 256
+#endif
 
 /* ---- hierarchy (src/tree.c; the rules are in include/skelcal/tree.h) ------- */
 

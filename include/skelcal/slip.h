@@ -105,6 +105,8 @@ struct skc_slip_event {
                          ** sensor's frame, m (the sensor moved by -shift) */
     int side_moved;      /* 1 */
     int found_at_end;    /* 1: by the look-back over the whole take, not live */
+    int transient;       /* 1: moved and came back at end_s (found at the end) */
+    double end_s;        /* a transient's end (time of the frames) */
     int n_joints;        /* joints restarted (children indices in joint[]) */
     int joint[SKC_SLIP_SEG_MAX];
     struct skc_slip_segment before[SKC_SLIP_SEG_MAX];
