@@ -347,7 +347,13 @@ static void slip_line(struct skc_line *l, const struct skc_calib *c,
     skc_line_num(l, "shift_mm", 1e3 * ev->shift_m, 1);
     skc_line_vec(l, "shift_sensor_mm", ev->shift, 1e3, 1);
     skc_line_str(l, "joints", joints);
-    if (ev->found_at_end) {
+    if (ev->transient) {
+        skc_line_str(l, "kind", "transient");
+        skc_line_num(l, "end_s", ev->end_s, 2);
+        skc_line_int(l, "found_at_end", 1);
+        skc_line_str(l, "action", "moved and came back, found looking back over the take; its "
+                                  "joints fitted without those frames");
+    } else if (ev->found_at_end) {
         skc_line_int(l, "found_at_end", 1);
         skc_line_str(l, "action", "found looking back over the take; its joints refitted "
                                   "segment by segment");

@@ -166,6 +166,11 @@ static void json_slip(FILE *f, const struct skc_calib *c, const struct skc_slip_
     fputs(", \"shift_sensor_m\": ", f);
     json_vec(f, ev->shift, 3);
     fprintf(f, ", \"found_at_end\": %s", ev->found_at_end ? "true" : "false");
+    fprintf(f, ", \"kind\": \"%s\", \"end_s\": ", ev->transient ? "transient" : "slip");
+    if (ev->transient)
+        json_num(f, ev->end_s);
+    else
+        fputs("null", f);
     fputs(",\n     \"joints\": [", f);
     for (int k = 0; k < ev->n_joints; k++) {
         char jn[2 * SKC_NAME_MAX + 2];
@@ -385,7 +390,12 @@ skc_status skc_report_table(FILE *f, const struct skc_calib *c)
     }
     for (int k = 0; k < c->slip.n_events; k++) {
         const struct skc_slip_event *ev = &c->slip.ev[k];
-        if (ev->found_at_end)
+        if (ev->transient)
+            fprintf(f, "\ntransient: %s moved %.1f mm from %.2f to %.2f s and came back (found at "
+                       "the end); %d joints fitted without those frames\n",
+                    name_of(c, ev->sensor), 1e3 * ev->shift_m, ev->time_s, ev->end_s,
+                    ev->n_joints);
+        else if (ev->found_at_end)
             fprintf(f, "\nslip: %s at %.2f s (found at the end), shift %.1f mm; %d joints refitted\n",
                     name_of(c, ev->sensor), ev->time_s, 1e3 * ev->shift_m, ev->n_joints);
         else

@@ -714,7 +714,7 @@ static void lb_segment(const struct skc_pair *pr, int child, int parent,
 ** axis leaves them singular; the sum of squares does not depend on it).
 ** INFINITY when there are no frames on one side. */
 static double lb_step_rss(const struct skc_pair *before, const struct skc_pair *after,
-                          int child)
+                          int child, double D[3])
 {
     if (before->n < 1 || after->n < 1)
         return (double)INFINITY;
@@ -755,21 +755,29 @@ static double lb_step_rss(const struct skc_pair *before, const struct skc_pair *
     double fit = 0; /* b^T M^-1 b = |y|^2 */
     for (int a = 0; a < 9; a++)
         fit += x[a] * x[a];
+    for (int a = 8; a >= 6; a--) { /* L^T x = y, down to D */
+        double v = x[a];
+        for (int k = a + 1; k < 9; k++)
+            v -= M[9 * k + a] * x[k];
+        x[a] = v / M[9 * a + a];
+    }
+    memcpy(D, x + 6, 3 * sizeof *D);
     return tot.dd - fit;
 }
 
 /* One locating pass over [t_lo, t_hi), the window [w_lo, w_hi) in bins; the
 ** split (the first frame of the bin after it, no later than latest) where
 ** the step model (lb_step_rss) fits the sensor's joints best, or NAN; the
-** fits after it into after[]. Each joint weighs by its own level of misfit
+** fits after it into after[], the step's D into D (the joints' mean, by
+** their information: frames each side over their misfit). Each joint weighs by its own level of misfit
 ** (the profile likelihood of Gaussian residuals, sum of n log RSS): a joint
 ** the ball model fits poorly (a shoulder with its girdle) would otherwise
 ** swamp the step on a joint that fits well. */
 static double lb_locate_pass(const char *path, const struct skc_capture_meta *meta,
                              const char *format, const struct skc_driver_opts *opts,
                              const char *const *names, int n_names, double rate_hz,
-                             double latest, struct skc_joint *after, char *err, size_t errcap,
-                             int *failed)
+                             double latest, struct skc_joint *after, double D[3], char *err,
+                             size_t errcap, int *failed)
 {
     for (int k = 0; k < loc.nj; k++)
         for (int b = 0; b < loc.nbins + 2; b++)
@@ -795,23 +803,32 @@ static double lb_locate_pass(const char *path, const struct skc_capture_meta *me
                 skc_pair_merge(&before[k], &loc.bin[k][m - 1]);
         if (!isfinite(loc.first_s[m]) || loc.first_s[m] > latest)
             continue;
-        double rss = 0;
+        double rss = 0, Dk[SKC_SLIP_SEG_MAX][3], var[SKC_SLIP_SEG_MAX];
         for (int k = 0; k < loc.nj; k++) {
             struct skc_pair rest = total[k];
             skc_pair_sub(&rest, &before[k]);
-            double r = lb_step_rss(&before[k], &rest, loc.joints[k] == loc.sensor);
+            double r = lb_step_rss(&before[k], &rest, loc.joints[k] == loc.sensor, Dk[k]);
             double floor = 1e-12 * (double)total[k].n; /* exact data */
             rss += (double)total[k].n * log(r > floor ? r : floor);
+            var[k] = (r > floor ? r : floor) / (double)total[k].n;
         }
         if (rss < best) {
+            double wsum = 0;
             best = rss;
             at = loc.first_s[m];
+            D[0] = D[1] = D[2] = 0;
             for (int k = 0; k < loc.nj; k++) {
                 struct skc_pair rest = total[k];
                 skc_pair_sub(&rest, &before[k]);
+                double w = (double)before[k].n * (double)rest.n / (double)total[k].n / var[k];
+                for (int a = 0; a < 3 && w > 0; a++)
+                    D[a] += w * Dk[k][a];
+                wsum += w;
                 lb_segment(&rest, loc.joints[k], lb.fit->tree.parent[loc.joints[k]], NULL,
                            &after[k]);
             }
+            for (int a = 0; a < 3 && wsum > 0; a++)
+                D[a] /= wsum;
         }
     }
     return at;
@@ -819,11 +836,12 @@ static double lb_locate_pass(const char *path, const struct skc_capture_meta *me
 
 /* A live slip is dated when the watch sees it, which can be long after it
 ** happened (the watch not yet armed, the shift growing): its onset is where
-** the fits of its joints before and after it, between the sensor's live
-** slips before and after it, leave the least residual (a pass in coarse
-** bins, then one frame by frame around the best), no later than its
-** detection. The live event is moved there; the located ones into moved
-** (their joints are refitted with the look-back's). */
+** the step model fits its joints best between the sensor's live slips
+** before and after it (a pass in coarse bins, then one frame by frame
+** around the best), no later than its detection; its shift that model's D
+** (one centre pair for the whole span: a segment's own fit can rest on one
+** posture, a shoulder's on one axis). The live event is moved there; the
+** located ones into moved (their joints are refitted with the look-back's). */
 static int lb_relocate(const char *path, const struct skc_capture_meta *meta,
                        const char *format, const struct skc_driver_opts *opts,
                        const char *const *names, int n_names, double rate_hz,
@@ -846,6 +864,7 @@ static int lb_relocate(const char *path, const struct skc_capture_meta *meta,
         }
         double latest = ev->detect_s < t_hi ? ev->detect_s : t_hi;
         static struct skc_joint after[SKC_SLIP_SEG_MAX];
+        double D[3];
         int failed;
         loc.sensor = ev->sensor;
         loc.nj = ev->n_joints;
@@ -856,7 +875,7 @@ static int lb_relocate(const char *path, const struct skc_capture_meta *meta,
         loc.w_hi = latest + 1e-9;
         loc.nbins = LB_LOC_BINS;
         double at = lb_locate_pass(path, meta, format, opts, names, n_names, rate_hz, latest,
-                                   after, err, errcap, &failed);
+                                   after, D, err, errcap, &failed);
         if (failed)
             return -1;
         if (isnan(at))
@@ -866,7 +885,7 @@ static int lb_relocate(const char *path, const struct skc_capture_meta *meta,
         loc.w_lo = at - w > t_lo ? at - w : t_lo;
         loc.w_hi = at + w < latest + 1e-9 ? at + w : latest + 1e-9;
         double fine = lb_locate_pass(path, meta, format, opts, names, n_names, rate_hz, latest,
-                                     after, err, errcap, &failed);
+                                     after, D, err, errcap, &failed);
         if (failed)
             return -1;
         if (isnan(fine) || fine == ev->time_s)
@@ -877,6 +896,7 @@ static int lb_relocate(const char *path, const struct skc_capture_meta *meta,
         c->sensor = ev->sensor;
         c->end = -1;
         c->live = e;
+        memcpy(c->D, D, sizeof c->D);
         c->n_joints = ev->n_joints;
         memcpy(c->joints, ev->joint, sizeof c->joints);
         if (isinf(t_hi))
@@ -1000,8 +1020,6 @@ int skc_replay_lookback(const char *path, const struct skc_capture_meta *meta,
         return -1;
     for (int e = 0; e < n_found; e++)
         lb_shift(&found[e], e);
-    for (int e = 0; e < n_moved; e++)
-        lb_shift(&moved[e], -1);
     /* each step's joints: the segment that ends at it (a transient: the one
     ** around it, which leaves it out) */
     for (int e = 0; e < n_found + n_moved; e++) {

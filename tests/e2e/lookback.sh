@@ -31,21 +31,24 @@ hier() { # TRUTH -> the true tree, as --hierarchy reads it
 
 # check NAME CLEAN SENSOR:TIME ...: the report of NAME has exactly these slips
 # found at the end (sensor, time, shift against the truth's), and each joint
-# matches CLEAN's with every slipped body's centres moved by its true shifts
+# matches CLEAN's with every slipped body's centres moved by its true shifts.
+# With live=1, the slips found live instead.
 check() {
     name=$1 clean=$2
     shift 2
-    n=$(jq '[.slips[] | select(.found_at_end)] | length' "$tmp/$name.json")
+    sel=.found_at_end
+    [ "${live:-0}" = 1 ] && sel='(.found_at_end | not)'
+    n=$(jq "[.slips[] | select($sel)] | length" "$tmp/$name.json")
     [ "$n" -eq $# ] || fail "$name: $n slips found at the end, want $#: $(grep slip: "$tmp/$name.out")"
     for want in "$@"; do
         s=${want%%:*} t=${want#*:}
-        jq -e --arg s "$s" --argjson t "$t" '[.slips[] | select(.found_at_end and
+        jq -e --arg s "$s" --argjson t "$t" '[.slips[] | select('"$sel"' and
             .sensor == $s and ((.time_s - $t) | fabs) <= 0.1)] | length == 1' \
             "$tmp/$name.json" >/dev/null ||
             fail "$name: no slip of $s at $t s within 0.1 s: $(grep slip: "$tmp/$name.out")"
         err=$(jq -r --arg s "$s" --argjson t "$t" --slurpfile truth "$tmp/$name.truth.json" '
             ($truth[0].slips[] | select(.sensor == $s and .time_s == $t)) as $tr
-            | .slips[] | select(.found_at_end and .sensor == $s and ((.time_s - $t) | fabs) <= 0.1)
+            | .slips[] | select('"$sel"' and .sensor == $s and ((.time_s - $t) | fabs) <= 0.1)
             | [range(3) as $a | .shift_sensor_m[$a] + $tr.shift_m * $tr.direction_sensor[$a]]
             | map(. * .) | add | sqrt * 1000' "$tmp/$name.json")
         within "$err" 0 2 || fail "$name: shift of $s off by $err mm"
@@ -124,6 +127,39 @@ sim pair exercise --slip l_thigh:5:10 --slip l_shank:15:10
 solve pair
 check pair ex l_thigh:5 l_shank:15
 ok "two slips of one sensor, slips of both sensors of a joint"
+
+# a transient: 10 mm for 3 s and back (the truth: two slips, there and
+# back): one step of kind transient, its start, end and shift, and the
+# joints (fitted without its frames) as the clean take's
+sim tr exercise --slip r_shank:10:10:1,0,0 --slip r_shank:13:10:-1,0,0
+solve tr
+check tr ex r_shank:10
+jq -e '[.slips[] | select(.kind == "transient" and ((.end_s - 13) | fabs) <= 0.1)] | length == 1' \
+    "$tmp/tr.json" >/dev/null || fail "tr: no transient ending at 13 s: $(grep transient: "$tmp/tr.out")"
+grep -q '^transient: r_shank moved 10\.[0-9] mm from 10\.[0-9]* to 13\.[0-9]* s' "$tmp/tr.out" ||
+    fail "tr: the table's transient line: $(grep transient: "$tmp/tr.out")"
+ok "a transient of 3 s: found, start and end within 0.1 s, fitted without it"
+
+# a live slip found late (exact data: the watch arms once the joints are
+# known, long after the slip at 40 s): located at the end to its onset, its
+# shift, its joints refitted from there
+for p in late late0; do
+    [ $p = late ] && sl="--slip l_upperarm:40:15" || sl=""
+    # shellcheck disable=SC2086
+    "$BIN/skelcal-sim" --model human --motion exercise --frames 6000 --rate 100 $sl \
+        --transmitter 0.75,-0.385,0.31 --out "$tmp/$p" >/dev/null || fail "skelcal-sim $p"
+    solve $p
+done
+detected=$(jq '.slips[0].detected_s' "$tmp/late.json")
+awk -v d="$detected" 'BEGIN { exit !(d > 41) }' || fail "late: detected at $detected s, not late"
+live=1 check late late0 l_upperarm:40
+# the slipped sensor's joints fitted from the located onset on: the frames
+# of the take from 40 s (exact data: every sensor in every frame)
+from=$(awk -F, '$2 == "l_upperarm" && $1 + 0 >= 40' "$tmp/late.csv" | wc -l)
+jq -e --argjson n "$from" '[.joints[] | select(.child == "l_upperarm" or .parent == "l_upperarm")
+    | .frames == $n] | length >= 2 and all' "$tmp/late.json" >/dev/null ||
+    fail "late: the slipped sensor's joints not fitted from 40 s ($from frames)"
+ok "a live slip detected at $detected s: located at $(jq '.slips[0].time_s' "$tmp/late.json") s, refitted"
 
 # the daemon: the rig plays an early slip into skelcald (the hierarchy given),
 # which says when its slip watch armed, and looks back over its capture at
