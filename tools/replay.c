@@ -1060,5 +1060,5 @@ int skc_replay_lookback(const char *path, const struct skc_capture_meta *meta,
     for (int i = 0; i < fit->n; i++)
         if (touched[i])
             lb_segment(&lb.seg[i][lb.n_cuts[i]], i, fit->tree.parent[i], NULL, &fit->joint[i]);
-    return n_found;
+    return n_found + n_moved;
 }

@@ -59,8 +59,11 @@ skc_status skc_replay(const char *path, const struct skc_capture_meta *meta, con
 ** best reduces the residual sum of squares of the sensor's joints, then each
 ** side again), its joints refitted segment by segment from the capture (a
 ** further pass), and recorded in fit->slip like a live slip, found_at_end set;
-** the joints keep the fit of their last segment. The number found, or -1 with
-** one line in err. */
+** the joints keep the fit of their last segment. A step that came back is a
+** transient (transient, end_s), fitted as one segment without its frames. A
+** live slip's onset is located again (the watch may have seen it long after)
+** and its joints refitted from there. The number of steps found plus live
+** slips moved (0: the fit unchanged), or -1 with one line in err. */
 int skc_replay_lookback(const char *path, const struct skc_capture_meta *meta,
                         const char *format, const struct skc_driver_opts *opts,
                         const char *const *names, int n_names, double rate_hz,

@@ -733,12 +733,15 @@ static int look_back(void)
                           SKC_MAX_SENSORS);
     struct skc_driver_opts dopt;
     skc_replay_opts(&m, &dopt);
-    if (skc_replay_lookback(d.o.capture, &m, m.tracker, &dopt, names, n > 0 ? n : 0, m.rate_hz,
-                            &cal, err, sizeof err) < 0) {
+    int changed = skc_replay_lookback(d.o.capture, &m, m.tracker, &dopt, names, n > 0 ? n : 0,
+                                      m.rate_hz, &cal, err, sizeof err);
+    if (changed < 0) {
         event_simple("warning", "what", "no look-back over the take", "why", err);
         return -1;
     }
     skc_console_events(&d.watch, &cal, wall_s(), emit, NULL);
+    if (changed > 0) /* refitted joints: the last summary is the report's */
+        summary(skc_cli_mono_s());
     return 0;
 }
 

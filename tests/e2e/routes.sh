@@ -157,7 +157,10 @@ ref4=$(slip_of "$tmp/csv4.json")
 [ "$(echo "$ref" | wc -l)" = 1 ] && [ "${ref%% *}" = l_upperarm ] ||
     fail "CSV offline: slips '$ref', not one of l_upperarm"
 [ "${ref4%% *}" = l_upperarm ] || fail "CSV offline, 4 sensors: slips '$ref4'"
-echo "$ref" | awk '{ exit !($2 >= 40 && $2 < 60) }' || fail "CSV offline: slip at $ref, before the truth"
+# the watch arms after the slip at 40 s: the end of the take dates it back
+for r in "$ref" "$ref4"; do
+    within "${r#* }" 40 0.1 || fail "CSV offline: slip at ${r#* } s, the truth 40 s"
+done
 ok "CSV offline: slip $ref (4 sensors: $ref4)"
 
 # route NAME TRACKER REF_JSON ROOT SENSORS TOL_MM JOINTS RIG_ARGS...
