@@ -5,8 +5,11 @@
 # sensor, the time within 0.1 s, the shift (in the sensor's frame, from the
 # simulator's truth) within 2 mm, and after the refit every joint within 1 mm
 # of the same take without the slip (the slipped body's centres moved by the
-# true shift; a hinge's centre anywhere on its axis). A sensor that slipped twice; two sensors of one joint. Clean
-# takes (the exercise, the walk, two CMU takes, the real recordings) give none.
+# true shift; a hinge's centre anywhere on its axis). A sensor that slipped
+# twice; two sensors of one joint; a transient of 3 s (start, end, shift,
+# the joints fitted without it); a live slip seen 13 s late (dated back to
+# its onset, its shift, its joints fitted from there). Clean takes (the
+# exercise, the walk, two CMU takes, the real recordings) give none.
 set -eu
 . tests/e2e/lib.sh
 command -v jq >/dev/null 2>&1 || fail "jq missing (tools/deps.sh test)"
