@@ -733,11 +733,31 @@ static int look_back(void)
                           SKC_MAX_SENSORS);
     struct skc_driver_opts dopt;
     skc_replay_opts(&m, &dopt);
+    static double was_s[SKC_MAX_SLIPS];
+    int live = cal.slip.n_events;
+    for (int e = 0; e < live; e++)
+        was_s[e] = cal.slip.ev[e].time_s;
     int changed = skc_replay_lookback(d.o.capture, &m, m.tracker, &dopt, names, n > 0 ? n : 0,
                                       m.rate_hz, &cal, err, sizeof err);
     if (changed < 0) {
         event_simple("warning", "what", "no look-back over the take", "why", err);
         return -1;
+    }
+    /* a live slip dated back to its onset: the time its line gave was when
+    ** it was seen */
+    for (int e = 0; e < live; e++) {
+        const struct skc_slip_event *ev = &cal.slip.ev[e];
+        if (ev->time_s == was_s[e])
+            continue;
+        struct skc_line l;
+        skc_line_begin(&l, wall_s(), "slip_located");
+        skc_line_str(&l, "sensor", cal.sensor[ev->sensor].name);
+        skc_line_num(&l, "time_s", ev->time_s, 2);
+        skc_line_num(&l, "was_s", was_s[e], 2);
+        skc_line_num(&l, "shift_mm", 1e3 * ev->shift_m, 1);
+        skc_line_str(&l, "action", "dated back looking over the take; its joints refitted from "
+                                   "there");
+        emit(NULL, skc_line_end(&l));
     }
     skc_console_events(&d.watch, &cal, wall_s(), emit, NULL);
     if (changed > 0) /* refitted joints: the last summary is the report's */

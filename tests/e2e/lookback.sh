@@ -163,6 +163,19 @@ jq -e --argjson n "$from" '[.joints[] | select(.child == "l_upperarm" or .parent
     | .frames == $n] | length >= 2 and all' "$tmp/late.json" >/dev/null ||
     fail "late: the slipped sensor's joints not fitted from 40 s ($from frames)"
 ok "a live slip detected at $detected s: located at $(jq '.slips[0].time_s' "$tmp/late.json") s, refitted"
+# ... and the daemon (the take through the rig as a Liberty, --fast): its
+# live line says when it saw it, slip_located and the report the onset
+sensors=$(jq -r '.sensors | join(",")' "$tmp/late.truth.json")
+start_rig "$tmp/ltty" --tracker liberty --fast "$tmp/late.csv"
+"$BIN/skelcald" --port "$tmp/ltty" --tracker liberty --sensors "$sensors" --capture "$tmp/lated.cap" \
+    --report "$tmp/lated.json" --status "$tmp/lated.log" --exit-on-hangup --retries 2 \
+    >/dev/null 2>"$tmp/lated.err" || fail "skelcald (late)"
+wait "$rig_pid" || fail "late: the rig says the daemon did not read everything"
+seen=$(field slip time_s "$tmp/lated.log")
+[ "$(field slip_located was_s "$tmp/lated.log")" = "$seen" ] || fail "late: slip_located was_s, live $seen"
+within "$(field slip_located time_s "$tmp/lated.log")" 40 0.1 || fail "late: slip_located $(grep slip_located "$tmp/lated.log")"
+within "$(jq '.slips[0].time_s' "$tmp/lated.json")" 40 0.1 || fail "late: the daemon's report dates the slip $(jq '.slips[0].time_s' "$tmp/lated.json")"
+ok "skelcald: the live slip seen at $seen s, slip_located at $(field slip_located time_s "$tmp/lated.log") s"
 
 # the daemon: the rig plays an early slip into skelcald (the hierarchy given),
 # which says when its slip watch armed, and looks back over its capture at
