@@ -217,7 +217,7 @@ sanitize:
 # Every benchmark prints its peer measured in the same run (tools/bench/PERF.md).
 bench: $(BENCHES) $(PROGS)
 	@set -e; for b in $(BENCHES); do echo "== $$b"; SKC_DATA=tests/data BIN=$(BIN) $$b; done
-	@echo "== tools/bench/slip_routes.sh"; BIN=$(BIN) sh tools/bench/slip_routes.sh
+	@echo "== tools/bench/slip_routes.sh"; BIN=$(BIN) SLIP=$(BUILD)/bench/slip sh tools/bench/slip_routes.sh
 
 # BENCH_ACCURACY_FLAGS passes options, for example
 #   make bench-accuracy BENCH_ACCURACY_FLAGS="--seeds 10 --strict"

@@ -44,8 +44,10 @@
 ** Liberty HS, sends U1 "in cm"; VRPN and S11 send no U and read inches, our
 ** default], H*,x,y,z, O*,2,7,8,1
 ** (position, quaternion, timestamp, CR LF; 4 for Euler), Q0 (zero the
-** timestamp, S1), ^U0 (active stations: uint16 detected and active bitmaps,
-** S11), C (continuous). Commands end with CR; 'P' takes none (S1).
+** timestamp, S1; not after a reconnect within a take, opts.keep_clock: the
+** timestamp is the take's clock and runs on across the gap), ^U0 (active
+** stations: uint16 detected and active bitmaps, S11), C (continuous).
+** Commands end with CR; 'P' takes none (S1).
 **
 ** Parser: byte at a time, at most 8 + 256 bytes a frame. It syncs on the tag,
 ** a station in use and a data command ('C' or 'P'); a frame whose trailing
@@ -263,9 +265,13 @@ static enum skc_step host_start(void *st, const uint8_t *r, size_t n, struct skc
         return send(h, H_LIST);
     }
     case H_LIST:
-        skc_cmd_begin(c, 100, 0);
-        skc_cmd_text(c, "Q0\r");
-        return send(h, H_CLEAR);
+        if (!h->opts.keep_clock) {
+            skc_cmd_begin(c, 100, 0);
+            skc_cmd_text(c, "Q0\r");
+            return send(h, H_CLEAR);
+        }
+        /* a reconnect: the timestamp keeps counting from the take's zero */
+        /* fall through */
     case H_CLEAR:
         skc_cmd_begin(c, 500, STATIONS_REPLY);
         skc_cmd_text(c, "\x15" "0\r");

@@ -79,9 +79,19 @@ static void deliver(struct skc_stream *s, const struct skc_frame *src, double no
     struct skc_frame *f = &s->done;
     (void)now_s; /* arrival paces nothing in the take */
     double t = src->time_s;
-    if (isnan(t))
+    double off = 0.0;
+    if (isnan(t)) {
         t = s->rate_hz > 0.0 ? (double)s->ticks / s->rate_hz : 0.0;
+    } else {
+        if (s->rebase && s->ticks > 0 && t + s->time_offset_s <= s->last_t)
+            s->time_offset_s = s->last_t + (s->rate_hz > 0.0 ? 1.0 / s->rate_hz : 0.0) - t;
+        off = s->time_offset_s;
+        t += off;
+        s->rebase = 0;
+    }
     s->ticks++;
+    s->last_t = t;
+    s->stamped = !isnan(src->time_s);
     if (s->skip && t <= s->skip_until_s)
         return;
     f->time_s = t;
@@ -98,6 +108,8 @@ static void deliver(struct skc_stream *s, const struct skc_frame *src, double no
         f->sample[i].sensor = (unsigned)i;
         if (isnan(f->sample[i].time_s))
             f->sample[i].time_s = t;
+        else
+            f->sample[i].time_s += off;
         f->present |= (uint64_t)1 << i;
     }
     if (!f->present)
@@ -154,6 +166,10 @@ skc_status skc_stream_restart(struct skc_stream *s, double now_s)
     s->base.bad_records -= s->framer.disordered; /* the framer keeps its own count */
     s->gaps++;
     s->gap_take_s = s->rate_hz > 0.0 ? (double)s->ticks / s->rate_hz : s->cal->last_time_s;
+    if (s->stamped)
+        s->gap_take_s = s->last_t;
+    s->rebase = 1;
+    s->opts.keep_clock = 1;
     return skc_parser_init(&s->parser, s->parser.drv->name, &s->opts);
 }
 
@@ -164,6 +180,7 @@ void skc_stream_resume(struct skc_stream *s)
         return;
     if (s->rate_hz > 0.0)
         s->ticks = (uint64_t)llround(c->last_time_s * s->rate_hz) + 1;
+    s->last_t = c->last_time_s;
     if (s->solve_interval_s > 0.0) {
         double k = floor((c->last_time_s - c->first_time_s) / s->solve_interval_s + 1e-9);
         s->solve_k = k > 0.0 ? (uint64_t)k : 0;

@@ -24,7 +24,10 @@
 **   stall=S@T       send nothing for S seconds at take time T
 **   hangup=S@T      close the pty at take time T; a new one (relinked at
 **                   --link) after S seconds, where the host must configure the
-**                   tracker again
+**                   tracker again; the take goes on where it stopped
+**   unplug=S@T      the same, but the tracker samples on meanwhile: the
+**                   frames of those S seconds of take are lost, the take goes
+**                   on after them
 **   mute=NAME@T     sensor NAME stops reporting from take time T
 **   seed=N          the fault generator's seed (default 1)
 **
@@ -72,7 +75,7 @@ static const char usage[] =
     "  --baud N        raw captures: pace at N/10 bytes per second (default: the\n"
     "                  tracker's usual speed)\n"
     "  --faults SPEC   drop=P,flip=P,dup=P,stuck=N@T,swap=P,cut=P,garbage=N@T,stall=S@T,\n"
-    "                  hangup=S@T,mute=NAME@T,seed=N\n"
+    "                  hangup=S@T,unplug=S@T,mute=NAME@T,seed=N\n"
     "  --link PATH     make PATH a symlink to the slave (kept across hang-ups)\n"
     "  --record OUT    also write the stream bytes sent (after faults) to OUT\n"
     "  --quiet         no summary on stderr\n"
@@ -95,6 +98,7 @@ struct faults {
     char mute[SKC_NAME_MAX];
     uint64_t seed;
     int garbage_done, stall_done, hangup_done;
+    int unplug; /* the hang-up is an unplug: the tracker samples on meanwhile */
     uint64_t dropped, flipped, injected;
 };
 
@@ -158,9 +162,10 @@ static int parse_faults(char *spec)
             fl.stall_t = t;
             continue;
         }
-        if (!strcmp(k, "hangup") && parse_at(v, &a, &t) && a >= 0) {
+        if ((!strcmp(k, "hangup") || !strcmp(k, "unplug")) && parse_at(v, &a, &t) && a >= 0) {
             fl.hangup_s = a;
             fl.hangup_t = t;
+            fl.unplug = !strcmp(k, "unplug");
             continue;
         }
         if (!strcmp(k, "mute")) {
@@ -606,8 +611,17 @@ int main(int argc, char **argv)
             if (pty_open(&pt, link) != 0 || skc_device_init(&dev, tracker, &dopts) != SKC_OK)
                 return 1;
             skc_device_power_on(&dev);
+            /* unplugged, the tracker sampled on while the line was down:
+            ** those frames are lost, their take time is not */
+            size_t lost = 0;
+            while (fl.unplug && !raw && next_frame < n_frames &&
+                   frames[next_frame].t - t0_take < take_t + fl.hangup_s) {
+                next_frame++;
+                lost++;
+            }
             if (!quiet)
-                fprintf(stderr, "skelcal-rig: hung up; new pty %s\n", pt.path);
+                fprintf(stderr, "skelcal-rig: hung up; new pty %s; %zu frames lost meanwhile\n",
+                        pt.path, lost);
             t_stream = -1.0;
             continue;
         }

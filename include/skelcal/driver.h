@@ -59,6 +59,10 @@ struct skc_driver_opts {
     uint8_t fob_address[SKC_MAX_SENSORS]; /* FOB without start-up (a capture
                            ** replayed): the FBB address of sensor i; all 0 =
                            ** addresses 1..n. Start-up learns the flock's own. */
+    int keep_clock;        /* 1: start-up after a reconnect within a take: the
+                           ** tracker's own counters (Liberty's timestamp) are
+                           ** not zeroed, so the take's clock runs on across
+                           ** the gap, the frames nobody read included */
 };
 
 /* What one fed byte completed. */

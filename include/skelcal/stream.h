@@ -44,6 +44,12 @@ struct skc_stream {
                                        ** the checkpoint holds them already) */
     double skip_until_s;
     double gap_take_s;                 /* take time of the last one */
+    double last_t;                     /* take time of the last frame clocked */
+    double time_offset_s;              /* added to a source's own timestamps: 0
+                                       ** unless they began again after a gap
+                                       ** (the tracker was switched off) */
+    int rebase;                        /* 1: since a restart, no timestamped frame */
+    int stamped;                       /* 1: the last frame had its source's time */
     uint64_t frames;                   /* frames passed to the calibrator */
     uint64_t unknown_sensors;          /* samples whose sensor could not be named */
     skc_status last_error;             /* first calibrator error, SKC_OK if none */
@@ -78,7 +84,11 @@ void skc_stream_feed(struct skc_stream *s, const uint8_t *buf, size_t len, doubl
 
 /* The tracker reconnected: the frame in progress is delivered, the parser
 ** starts afresh (its counters carried over), the take's clock continues
-** from the last frame (the gap is counted in gaps, at gap_take_s). */
+** from the last frame (the gap is counted in gaps, at gap_take_s). A tracker
+** with a timestamp of its own is started without zeroing it (keep_clock),
+** so the frames sampled while nobody read stay on the clock; should its
+** timestamps begin again below the last frame's (it was switched off), they
+** are moved on to continue one frame after it. */
 skc_status skc_stream_restart(struct skc_stream *s, double now_s) SKC_CHECK;
 
 /* The calibrator was loaded from a checkpoint: the solve cadence, and the

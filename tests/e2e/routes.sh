@@ -26,6 +26,23 @@ joints="l_upperarm l_forearm l_hand r_upperarm l_shank r_foot"
 joints4="l_forearm l_hand"
 drate="" bvh=""
 
+# The whole take at the tracker's own pace (60 s of wall time) runs in the
+# background beside the --fast routes; at the end it must equal the fob72
+# route by value: the same bytes captured, the same report, BVH and residual
+# log (the first release raised false slips on this take at real rate).
+"$BIN/skelcal-rig" --link "$tmp/real.tty" --tracker fob --scale 72 "$tmp/take.csv" \
+    >"$tmp/real.rig.out" 2>"$tmp/real.rig.err" &
+real_rig=$!
+(
+    i=0
+    while [ ! -e "$tmp/real.tty" ] && [ $i -lt 200 ]; do i=$((i + 1)); sleep 0.05; done
+    exec timeout 300 "$BIN/skelcald" --port "$tmp/real.tty" --tracker fob --sensors "$sensors" \
+        --root pelvis --report "$tmp/real.json" --capture "$tmp/real.cap" --bvh "$tmp/real.bvh" \
+        --residuals "$tmp/real.res" --status "$tmp/real.log" --exit-on-hangup --retries 2
+) &
+real_pid=$!
+pids="$pids $real_rig $real_pid"
+
 # slip_of REPORT: "sensor time_s" of each slip, one a line
 slip_of() {
     sed -n 's/.*{"sensor": "\([^"]*\)", "time_s": \([-0-9.e]*\),.*/\1 \2/p' "$1"
@@ -298,6 +315,51 @@ awk -v a="${want#* }" -v b="${got#* }" -v n=$lost -v r="$rate72" \
     fail "hang-up: slip at ${got#* } s, ${want#* } s without it, $lost frames lost"
 ok "hang-up: daemon = capture offline; slip ${got#* } s ($lost frames lost at 30 s)"
 
+# a Liberty hung up for 2 s at 30 s of a 240 Hz take (the arm's chain): the
+# tracker samples on while nobody reads, and its timestamp is the take's
+# clock, not zeroed at the reconnect: the frames after the gap are at their
+# CSV times (the 480 lost are on the clock), the slip and the BVH Frame Time
+# are the CSV's
+"$BIN/skelcal-sim" --model human --motion exercise --frames 14400 --rate 240 \
+    --slip l_upperarm:40:15 --transmitter 0.75,-0.385,0.31 --out "$tmp/lib" >/dev/null ||
+    fail "skelcal-sim (240 Hz)"
+grep -E '^(#|time,)|,(chest|l_upperarm|l_forearm|l_hand),' "$tmp/lib.csv" >"$tmp/lib4.csv"
+"$BIN/skelcal-solve" --quiet --root chest --report "$tmp/lib4.json" --bvh "$tmp/lib4.bvh" \
+    --residuals "$tmp/lib4.res" "$tmp/lib4.csv" || fail "skelcal-solve on the 240 Hz CSV"
+rm -f "$tmp/tty"
+start_rig "$tmp/tty" --tracker liberty --fast --faults unplug=2@30 "$tmp/lib4.csv"
+"$BIN/skelcald" --port "$tmp/tty" --tracker liberty --sensors "$sensors4" --root chest \
+    --retries 5 --report "$tmp/libhup.json" --capture "$tmp/libhup.cap" --bvh "$tmp/libhup.bvh" \
+    --residuals "$tmp/libhup.res" --status "$tmp/libhup.log" &
+d_pid=$!
+pids="$pids $d_pid"
+wait "$rig_pid" || fail "Liberty hang-up: the rig"
+sleep 0.5
+kill -TERM "$d_pid"
+wait "$d_pid" || fail "Liberty hang-up: skelcald exit $?"
+grep -q 'event=device_back ' "$tmp/libhup.log" || fail "Liberty hang-up: no device_back"
+same_offline libhup chest
+back=$(field device_back take_s "$tmp/libhup.log")
+within "$back" 30 0.1 || fail "Liberty hang-up: the clock at the gap says $back s, not 30"
+got=$(slip_of "$tmp/libhup.json")
+want=$(slip_of "$tmp/lib4.json")
+[ "$(echo "$got" | wc -l)" = "$(echo "$want" | wc -l)" ] && [ "${got%% *}" = "${want%% *}" ] ||
+    fail "Liberty hang-up: slips '$got', CSV '$want'"
+within "${got#* }" "${want#* }" 0.00417 || fail "Liberty hang-up: slip at ${got#* } s, CSV ${want#* } s"
+lft=$(sed -n "s/^Frame Time: //p" "$tmp/lib4.bvh")
+grep -q "^Frame Time: $lft$" "$tmp/libhup.bvh" || fail "Liberty hang-up: BVH Frame Time is not the CSV's $lft"
+# every residual row's time and joint is a row of the CSV's log; the rows
+# missing are the gap's (at 30-32.1 s of take) and no other
+set -- $(awk -F, 'FNR == 1 { file++; next }
+    file == 1 { seen[$1 "," $2] = 1; all[$1 "," $2] = $1; next }
+    { n++; if (!(($1 "," $2) in seen)) bad++; else delete all[$1 "," $2] }
+    END { for (k in all) { miss++; if (all[k] < 30 || all[k] > 32.2) out++ }
+          printf "%d %d %d %d\n", n, bad + 0, miss + 0, out + 0 }' "$tmp/lib4.res" "$tmp/libhup.res")
+[ "$2" = 0 ] || fail "Liberty hang-up: $2 of $1 residual rows at a time the CSV has no row for"
+[ "$4" = 0 ] && [ "$3" -ge 1440 ] ||
+    fail "Liberty hang-up: $3 CSV rows missing, $4 of them outside the gap"
+ok "Liberty hang-up: daemon = capture offline; clock $back s at the gap; slip ${got#* } s (CSV ${want#* }); Frame Time $lft; $1 residual rows at the CSV's times, $3 lost in the gap"
+
 # kill -9 at 30 s of take (the rig stalls there), resumed from the checkpoint:
 # the resumed daemon re-reads its capture, so it = its capture offline
 rm -f "$tmp/tty"
@@ -331,25 +393,18 @@ got=$(slip_of "$tmp/resume.json")
 within "${got#* }" "${want#* }" 0.0101 || fail "resume: slip at ${got#* } s, ${want#* } s without it"
 ok "kill -9 and resume: daemon = capture offline; slip ${got#* } s"
 
-# real rate: the rig at the tracker's own pace (8 s of the arm) and --fast
-# give the same bytes and so the same numbers; no slip on exact data
-head -n $((5 + 800 * 4)) "$tmp/take4.csv" >"$tmp/short.csv"
-for pace in real fast; do
-    rm -f "$tmp/tty"
-    # shellcheck disable=SC2046
-    start_rig "$tmp/tty" --tracker fob --scale 72 $([ $pace = fast ] && echo --fast) "$tmp/short.csv"
-    timeout 120 "$BIN/skelcald" --port "$tmp/tty" --tracker fob --sensors "$sensors4" --root chest \
-        --report "$tmp/$pace.json" --capture "$tmp/$pace.cap" --bvh "$tmp/$pace.bvh" \
-        --residuals "$tmp/$pace.res" --status "$tmp/$pace.log" --exit-on-hangup --retries 2 ||
-        fail "$pace: skelcald exit $?"
-    wait "$rig_pid" || fail "$pace: the rig"
-    same_offline $pace chest
-    grep -q '"slips": \[\]' "$tmp/$pace.json" || fail "$pace: a slip on exact data"
-done
-cmp -s "$tmp/real.cap" "$tmp/fast.cap" || fail "real rate and --fast: other bytes"
+# real rate: the whole take at the tracker's pace (started at the top) gave
+# the fob72 route's bytes and so its numbers; no slip but the CSV's
+wait "$real_pid" || fail "real rate: skelcald exit $?"
+wait "$real_rig" || fail "real rate: the rig ($(tail -n 1 "$tmp/real.rig.err"))"
+cmp -s "$tmp/real.cap" "$tmp/fob72.cap" || fail "real rate and --fast: other bytes"
 sed -n '/^  "frames"/,$p' "$tmp/real.json" >"$tmp/a.part"
-sed -n '/^  "frames"/,$p' "$tmp/fast.json" >"$tmp/b.part"
+sed -n '/^  "frames"/,$p' "$tmp/fob72.json" >"$tmp/b.part"
 cmp -s "$tmp/a.part" "$tmp/b.part" || fail "real rate and --fast: other reports"
-cmp -s "$tmp/real.bvh" "$tmp/fast.bvh" || fail "real rate and --fast: other BVH"
-cmp -s "$tmp/real.res" "$tmp/fast.res" || fail "real rate and --fast: other residuals"
-ok "real rate = --fast: report, BVH, residual log identical; no false slip"
+cmp -s "$tmp/real.bvh" "$tmp/fob72.bvh" || fail "real rate and --fast: other BVH"
+cmp -s "$tmp/real.res" "$tmp/fob72.res" || fail "real rate and --fast: other residuals"
+got=$(slip_of "$tmp/real.json")
+[ "$got" = "$(slip_of "$tmp/fob72.json")" ] || fail "real rate: slips '$got'"
+[ "$(field summary frames "$tmp/real.log")" = 6000 ] || fail "real rate: status frames"
+[ "$(field summary slips "$tmp/real.log")" = 1 ] || fail "real rate: status slips"
+ok "real rate (60 s) = --fast: capture, report, BVH, residual log identical; slips: $got"

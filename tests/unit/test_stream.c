@@ -135,9 +135,97 @@ static void test_clock_and_cadence_by_every_route(void **state)
     check(first);
 }
 
+/* A Liberty's own timestamp (ms) is the take's clock across a reconnect:
+** the host starts it again without zeroing it, the frames after the gap
+** keep their times (those sampled meanwhile lost, their time not), and
+** timestamps that begin again (the tracker was switched off) are moved on
+** to one frame after the last. */
+static size_t encode_liberty(struct skc_device *d, int from, int to, uint8_t *out, size_t cap)
+{
+    struct synth sy;
+    synth_init(&sy, SENSORS, 7);
+    size_t len = 0;
+    for (int k = from; k < to; k++) {
+        struct skc_sample smp[SENSORS];
+        synth_samples(&sy, k / 240.0, smp);
+        for (int i = 0; i < SENSORS; i++) {
+            smp[i].sensor = (unsigned)i;
+            smp[i].time_s = k / 240.0;
+            smp[i].t_m[0] += 0.5;
+            size_t n = skc_device_encode(d, &smp[i], out + len, cap - len);
+            assert_true(n > 0);
+            len += n;
+        }
+    }
+    return len;
+}
+
+static void test_liberty_clock_across_reconnect(void **state)
+{
+    (void)state;
+    static const char *const names[SENSORS] = {"a", "b"};
+    static uint8_t lb[700 * SENSORS * 64];
+    struct skc_driver_opts o = {.n_sensors = SENSORS};
+    struct skc_device d;
+    assert_int_equal(skc_device_init(&d, "liberty", &o), SKC_OK);
+    for (int off = 0; off < 2; off++) {
+        skc_calib_init(&cal, SKC_HIER_INFER);
+        assert_int_equal(skc_stream_init(&st, &cal, "liberty", &o, names, SENSORS, 0), SKC_OK);
+        st.on_frame = on_frame;
+        nt = ns = 0;
+        size_t len = encode_liberty(&d, 0, 300, lb, sizeof lb);
+        skc_stream_feed(&st, lb, len, NAN);
+        assert_int_equal(st.opts.keep_clock, 0);
+        assert_int_equal(skc_stream_restart(&st, NAN), SKC_OK);
+        assert_int_equal(st.opts.keep_clock, 1); /* the next start-up: no Q0 */
+        double t299 = round(299 / 240.0 * 1000.0) / 1000.0;
+        assert_true(fabs(st.gap_take_s - t299) < 1e-12);
+        /* after the gap: frames 400.. (sampled on), or 0.. (switched off) */
+        int from = off ? 0 : 400;
+        len = encode_liberty(&d, from, from + 200, lb, sizeof lb);
+        skc_stream_feed(&st, lb, len, NAN);
+        skc_stream_finish(&st, NAN);
+        assert_int_equal(nt, 500);
+        for (int k = 0; k < 300; k++)
+            assert_true(fabs(times[k] - round(k / 240.0 * 1000.0) / 1000.0) < 1e-12);
+        for (int k = 0; k < 200; k++) {
+            double ts = round((from + k) / 240.0 * 1000.0) / 1000.0;
+            double want = off ? t299 + 1.0 / 240.0 + ts : ts;
+            assert_true(fabs(times[300 + k] - want) < 1e-9);
+        }
+    }
+    /* the host after a reconnect: no Q0, the rest as at power-on */
+    struct skc_parser p;
+    o.keep_clock = 1;
+    assert_int_equal(skc_parser_init(&p, "liberty", &o), SKC_OK);
+    char sent[512] = "";
+    size_t ns_ = 0;
+    struct skc_cmd cmd;
+    enum skc_step stp = skc_parser_start(&p, NULL, 0, &cmd);
+    for (int i = 0; i < 20 && stp != SKC_STEP_STREAMING && stp != SKC_STEP_FAIL; i++) {
+        uint8_t rep[512];
+        size_t nr = 0;
+        for (size_t b = 0; b < cmd.out_len; b++) {
+            size_t k = 0;
+            (void)skc_device_host_byte(&d, cmd.out[b], rep + nr, sizeof rep - nr, &k);
+            nr += k;
+        }
+        if (ns_ + cmd.out_len < sizeof sent) {
+            memcpy(sent + ns_, cmd.out, cmd.out_len);
+            ns_ += cmd.out_len;
+        }
+        stp = skc_parser_start(&p, rep, nr < cmd.reply_len ? nr : cmd.reply_len, &cmd);
+    }
+    assert_int_equal(stp, SKC_STEP_STREAMING);
+    sent[ns_] = '\0';
+    assert_non_null(strstr(sent, "O*,2,7,8,1\r\x15" "0\rC\r"));
+    assert_null(strstr(sent, "Q0"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_liberty_clock_across_reconnect),
         cmocka_unit_test(test_clock_and_cadence_by_every_route),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -30,12 +30,17 @@
 
 #include "measure.h"
 #include "sim/gen.h"
+#include "sim/out.h"
 #include "skelcal/calib.h"
+#include "skelcal/skeleton.h"
 
 static struct skc_calib cal;
 static struct skc_sim sim;
 static double skin_m = 0.003;
 static double loose_m = 0.0; /* the pelvis sensor on a battery pack */
+static double rate_hz = 120.0;
+static double quant_in = 36.0;
+static double transmitter[3] = {0.0, 0.0, 0.0}; /* all 0: the simulator's default */
 
 static int open_take(const char *motion, uint64_t seed, size_t frames, const char *slip_sensor,
                      double slip_t)
@@ -45,9 +50,12 @@ static int open_take(const char *motion, uint64_t seed, size_t frames, const cha
     snprintf(cfg.motion, sizeof cfg.motion, "%s", motion);
     cfg.seed = seed;
     cfg.frames = frames;
+    cfg.rate_hz = rate_hz;
+    if (transmitter[0] != 0.0 || transmitter[1] != 0.0 || transmitter[2] != 0.0)
+        memcpy(cfg.transmitter, transmitter, sizeof transmitter);
     cfg.meas.pos_sigma_m = 0.0018;
     cfg.meas.rot_sigma_deg = 0.5;
-    cfg.meas.quant_in = 36;
+    cfg.meas.quant_in = quant_in;
     cfg.skin_m = skin_m;
     if (loose_m > 0) {
         snprintf(cfg.loose_sensor, sizeof cfg.loose_sensor, "pelvis");
@@ -256,8 +264,274 @@ static int bench(int verbose)
     return 0;
 }
 
-int main(void)
+/* ---- one take by every route (tools/bench/slip_routes.sh) ----------------
+** The same take goes to the calibrator in-process here and through the
+** programs (skelcal-solve on its CSV, the daemon on a rig replay, the
+** daemon's capture offline); each route's row comes from this one function,
+** from the calibrator in-process and from the route's report otherwise. */
+enum { R_RATE = 100, R_SECONDS = 60 };
+static const double r_slip_t = 45.0, r_slip_m = 0.010;
+static struct skc_calib rep; /* a route's report read back */
+
+static void routes_config(void)
 {
+    rate_hz = R_RATE;  /* the Flock's 100 Hz */
+    quant_in = 72;     /* its 14-bit words at 72 in: the wire adds nothing */
+    transmitter[0] = 0.7;
+}
+
+static int routes_open(const char *sensor)
+{
+    routes_config();
+    /* one seed per sensor: the cases are different takes */
+    uint64_t seed = 3;
+    for (const char *p = sensor; *p; p++)
+        seed = seed * 31 + (uint64_t)(unsigned char)*p;
+    return open_take("walk", seed, (size_t)(R_SECONDS * R_RATE), sensor, r_slip_t);
+}
+
+/* Distance of a joint's two centres from the truth at t (hinges: from the
+** axis line), the joint of sensor name `child` in calibrator k's numbering. */
+static double err_named(const struct skc_calib *k, const double c[3], const double l[3],
+                        enum skc_joint_type type, const char *child, double t)
+{
+    int b = skc_sim_rig_find(&sim.rig, child);
+    if (b < 0 || type == SKC_JOINT_UNDETERMINED)
+        return (double)INFINITY;
+    (void)k;
+    struct skc_sim_joint_truth jt;
+    skc_sim_joint_at(&sim, b, t, &jt);
+    int hinge = type == SKC_JOINT_HINGE;
+    return fmax(centre_error(c, jt.c_child, hinge ? jt.axis_child : NULL),
+                centre_error(l, jt.c_parent, hinge ? jt.axis_parent : NULL));
+}
+
+static void row_header(void)
+{
+    printf("%-8s %-11s %6s %-11s %8s %8s %8s %8s %8s %6s %9s %9s\n", "route", "slipped", "mm",
+           "found", "onset_s", "onset_er", "delay_s", "shift_mm", "shift_er", "false", "before_mm",
+           "after_mm");
+}
+
+/* The row of route for the take whose slipped sensor is want, from k (its
+** final joints) and its slip events ev[0..n) (total: confirmed, also past
+** the stored ones). */
+static void row_print(const char *route, const char *want, const struct skc_calib *k,
+                      const struct skc_slip_event *ev, int n, uint64_t total)
+{
+    int hit = -1;
+    for (int e = 0; e < n && hit < 0; e++)
+        if (!strcmp(k->sensor[ev[e].sensor].name, want))
+            hit = e;
+    int first = hit >= 0 ? hit : (n > 0 ? 0 : -1);
+    long false_alarms = (long)total - (hit >= 0);
+    if (first < 0) {
+        printf("%-8s %-11s %6.1f %-11s %8s %8s %8s %8s %8s %6ld %9s %9s\n", route, want,
+               1e3 * r_slip_m, "missed", "-", "-", "-", "-", "-", false_alarms, "-", "-");
+        return;
+    }
+    const struct skc_slip_event *v = &ev[first];
+    /* before: the segment the slip ended, against the truth then; after:
+    ** the same joints at the end of the take, against the new truth */
+    double before = 0.0, after = 0.0;
+    for (int m = 0; m < v->n_joints; m++) {
+        const struct skc_slip_segment *sg = &v->before[m];
+        const char *child = k->sensor[sg->child].name;
+        before = fmax(before, err_named(k, sg->c, sg->l, sg->type, child, r_slip_t - 1.0));
+        const struct skc_joint *j = &k->joint[v->joint[m]];
+        after = fmax(after, err_named(k, j->c, j->l, j->type, k->sensor[v->joint[m]].name,
+                                      (double)R_SECONDS - 1.0 / R_RATE));
+    }
+    char found[SKC_SIM_NAME_MAX + 4];
+    snprintf(found, sizeof found, "%s%s", k->sensor[v->sensor].name, hit >= 0 ? "" : "!");
+    printf("%-8s %-11s %6.1f %-11s %8.3f %8.3f %8.3f %8.2f %8.2f %6ld %9.2f %9.2f\n", route, want,
+           1e3 * r_slip_m, found, v->time_s, v->time_s - r_slip_t, v->detect_s - r_slip_t,
+           1e3 * v->shift_m, 1e3 * fabs(v->shift_m - r_slip_m), false_alarms, 1e3 * before,
+           1e3 * after);
+}
+
+/* The take in-process, the stream's cadence: a solve at the first frame at
+** or past each second of take time, and one at the end. */
+static int routes_inprocess(const char *sensor)
+{
+    static struct skc_sim_frame fr;
+    static struct skc_frame f;
+    if (routes_open(sensor) != 0)
+        return 1;
+    for (size_t k = 0; k < sim.cfg.frames; k++) {
+        skc_sim_measured_frame(&sim, k, &fr, &f);
+        if (skc_calib_add_frame(&cal, &f) != SKC_OK)
+            return 1;
+        if (k > 0 && k % R_RATE == 0 && skc_calib_solve(&cal) != SKC_OK)
+            return 1;
+    }
+    if (skc_calib_solve(&cal) != SKC_OK)
+        return 1;
+    row_print("inproc", sensor, &cal, cal.slip.ev, cal.slip.n_events, cal.slip.events);
+    skc_sim_close(&sim);
+    return 0;
+}
+
+/* the number after key in [p, end), or NaN */
+static double num_after(const char *p, const char *end, const char *key)
+{
+    const char *q = strstr(p, key);
+    return q && q < end ? strtod(q + strlen(key), NULL) : (double)NAN;
+}
+
+/* the quoted name after key in [p, end) into out, its calibrator index (-1) */
+static int name_after(const struct skc_calib *k, const char *p, const char *end, const char *key,
+                      char *out, size_t cap)
+{
+    const char *q = strstr(p, key);
+    if (!q || q >= end)
+        return -1;
+    q += strlen(key);
+    size_t n = 0;
+    while (q[n] && q[n] != '"' && n + 1 < cap)
+        n++;
+    memcpy(out, q, n);
+    out[n] = '\0';
+    return skc_calib_find(k, out);
+}
+
+static int vec_after(const char *p, const char *end, const char *key, double v[3])
+{
+    const char *q = strstr(p, key);
+    if (!q || q >= end)
+        return -1;
+    q += strlen(key);
+    char *e;
+    for (int a = 0; a < 3; a++) {
+        v[a] = strtod(q, &e);
+        if (e == q)
+            v[a] = (double)NAN; /* null */
+        q = e + strcspn(e, ",]");
+        if (*q == ',')
+            q++;
+    }
+    return 0;
+}
+
+/* The route's row from its report: the final joints through the skeleton
+** reader, the slips from the report's "slips" list (sensor, time_s,
+** detected_s, shift_m, segment_before). */
+static int routes_report(const char *route, const char *sensor, const char *path)
+{
+    static char text[1 << 20];
+    static struct skc_slip_event ev[SKC_MAX_SLIPS];
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        fprintf(stderr, "bench_slip: %s: cannot open\n", path);
+        return 1;
+    }
+    size_t len = fread(text, 1, sizeof text - 1, f);
+    fclose(f);
+    text[len] = '\0';
+    char err[256], name[SKC_NAME_MAX + 1];
+    if (skc_skeleton_parse(&rep, text, len, err, sizeof err) != SKC_OK) {
+        fprintf(stderr, "bench_slip: %s: %s\n", path, err);
+        return 1;
+    }
+    if (routes_open(sensor) != 0)
+        return 1;
+    const char *p = strstr(text, "\n  \"slips\": [");
+    const char *stop = strstr(text, "\"slips_detected\": ");
+    if (!p || !stop) {
+        fprintf(stderr, "bench_slip: %s: no slips list\n", path);
+        return 1;
+    }
+    int n = 0;
+    p = strstr(p, "{\"sensor\": \"");
+    while (p && p < stop && n < SKC_MAX_SLIPS) {
+        const char *next = strstr(p + 1, "{\"sensor\": \"");
+        const char *end = next && next < stop ? next : stop;
+        struct skc_slip_event *v = &ev[n];
+        memset(v, 0, sizeof *v);
+        v->sensor = name_after(&rep, p, end, "{\"sensor\": \"", name, sizeof name);
+        v->time_s = num_after(p, end, "\"time_s\": ");
+        v->detect_s = num_after(p, end, "\"detected_s\": ");
+        v->shift_m = num_after(p, end, "\"shift_m\": ");
+        const char *sg = strstr(p, "\"segment_before\": [");
+        for (sg = sg && sg < end ? strstr(sg, "{\"child\": \"") : NULL;
+             sg && sg < end && v->n_joints < SKC_SLIP_SEG_MAX; sg = strstr(sg + 1, "{\"child\": \"")) {
+            const char *se = strchr(sg, '}');
+            struct skc_slip_segment *s = &v->before[v->n_joints];
+            char type[32];
+            s->child = name_after(&rep, sg, se, "{\"child\": \"", name, sizeof name);
+            s->parent = name_after(&rep, sg, se, "\"parent\": \"", name, sizeof name);
+            name_after(&rep, sg, se, "\"type\": \"", type, sizeof type);
+            s->type = !strcmp(type, "ball")    ? SKC_JOINT_BALL
+                      : !strcmp(type, "hinge") ? SKC_JOINT_HINGE
+                                               : SKC_JOINT_UNDETERMINED;
+            if (s->child < 0 || vec_after(sg, se, "\"c_child_m\": [", s->c) != 0 ||
+                vec_after(sg, se, "\"c_parent_m\": [", s->l) != 0) {
+                fprintf(stderr, "bench_slip: %s: a slip's segment_before unreadable\n", path);
+                return 1;
+            }
+            v->joint[v->n_joints++] = s->child;
+        }
+        if (v->sensor < 0 || !isfinite(v->time_s) || !isfinite(v->detect_s)) {
+            fprintf(stderr, "bench_slip: %s: a slip unreadable\n", path);
+            return 1;
+        }
+        n++;
+        p = next;
+    }
+    double total = strtod(stop + strlen("\"slips_detected\": "), NULL);
+    row_print(route, sensor, &rep, ev, n, (uint64_t)total);
+    skc_sim_close(&sim);
+    return 0;
+}
+
+/* The take as the programs read it: PREFIX.csv and PREFIX.hier. */
+static int routes_take(const char *sensor, const char *prefix)
+{
+    char err[256], path[4096];
+    if (routes_open(sensor) != 0)
+        return 1;
+    if (skc_sim_write_files(&sim, prefix, err, sizeof err) != SKC_OK) {
+        fprintf(stderr, "bench_slip: %s\n", err);
+        return 1;
+    }
+    snprintf(path, sizeof path, "%s.hier", prefix);
+    FILE *f = fopen(path, "w");
+    if (!f) {
+        fprintf(stderr, "bench_slip: %s: cannot write\n", path);
+        return 1;
+    }
+    for (int i = 0; i < sim.rig.n; i++)
+        fprintf(f, "%s %s\n", sim.rig.b[i].name,
+                sim.rig.b[i].parent >= 0 ? sim.rig.b[sim.rig.b[i].parent].name : "-");
+    skc_sim_close(&sim);
+    return fclose(f) == 0 ? 0 : 1;
+}
+
+static int usage(void)
+{
+    fprintf(stderr, "usage: bench_slip                              the benchmark\n"
+                    "       bench_slip --take SENSOR PREFIX         a routes take: PREFIX.csv, .hier\n"
+                    "       bench_slip --header                     the routes table's header\n"
+                    "       bench_slip --row inproc SENSOR          its row, in-process\n"
+                    "       bench_slip --row ROUTE SENSOR REPORT    its row, from a route's report\n");
+    return 2;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc > 1) {
+        if (!strcmp(argv[1], "--take") && argc == 4)
+            return routes_take(argv[2], argv[3]);
+        if (!strcmp(argv[1], "--header") && argc == 2) {
+            row_header();
+            return 0;
+        }
+        if (!strcmp(argv[1], "--row") && argc == 4 && !strcmp(argv[2], "inproc"))
+            return routes_inprocess(argv[3]);
+        if (!strcmp(argv[1], "--row") && argc == 5)
+            return routes_report(argv[2], argv[3], argv[4]);
+        return usage();
+    }
     printf("bench_slip: slip detection on simulated takes (see the header of tools/bench/slip.c)\n");
     if (bench(1) != 0)
         return 1;
