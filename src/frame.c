@@ -127,7 +127,16 @@ static int add_tracker(struct skc_framer *fr, const struct skc_sample *s, struct
         unsigned first = 0; /* the cycle's first address */
         while (fr->expected && first < SKC_MAX_SENSORS - 1 && !(fr->expected >> first & 1u))
             first++;
-        if (h.sensor == fr->last_sensor && h.sensor != first && fr->prev_sensor >= 0 &&
+        double t_last = fr->cur.sample[fr->last_sensor].time_s;
+        if (fr->cur.present && !isnan(h.time_s) && h.time_s == s->time_s && !isnan(t_last) &&
+            h.time_s != t_last) {
+            /* time stamps (a Liberty): h and s agree on a time the open
+            ** frame does not have: h began the next cycle, whatever the
+            ** addresses in between (sensors missing from a frame) */
+            emit(fr, done);
+            closed = 1;
+            place(fr, &h);
+        } else if (h.sensor == fr->last_sensor && h.sensor != first && fr->prev_sensor >= 0 &&
             s->sensor == next_after(fr, h.sensor)) {
             /* ... L, L, L+: the first L took the place of another: dropped */
             fr->cur.present &= ~((uint64_t)1 << fr->last_sensor);

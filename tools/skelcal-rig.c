@@ -603,6 +603,10 @@ int main(int argc, char **argv)
         if (fl.hangup_t >= 0 && !fl.hangup_done && take_t >= fl.hangup_t) {
             fl.hangup_done = 1;
             pty_close(&pt);
+            /* gone from the link too: a closed pty's number is soon another
+            ** program's, and a host must not reach that one meanwhile */
+            if (link)
+                unlink(link);
             outq_len = 0;
             streaming = points = 0;
             struct timespec ts = {(time_t)fl.hangup_s,

@@ -339,8 +339,11 @@ kill -TERM "$d_pid"
 wait "$d_pid" || fail "Liberty hang-up: skelcald exit $?"
 grep -q 'event=device_back ' "$tmp/libhup.log" || fail "Liberty hang-up: no device_back"
 same_offline libhup chest
+# the clock at the gap: the last frame read before it (the rig's queue of
+# up to 2 s was lost with the line)
 back=$(field device_back take_s "$tmp/libhup.log")
-within "$back" 30 0.1 || fail "Liberty hang-up: the clock at the gap says $back s, not 30"
+awk -v b="$back" 'BEGIN { exit !(b >= 28 && b <= 30) }' ||
+    fail "Liberty hang-up: the clock at the gap says $back s, not 28-30"
 got=$(slip_of "$tmp/libhup.json")
 want=$(slip_of "$tmp/lib4.json")
 [ "$(echo "$got" | wc -l)" = "$(echo "$want" | wc -l)" ] && [ "${got%% *}" = "${want%% *}" ] ||
@@ -348,17 +351,46 @@ want=$(slip_of "$tmp/lib4.json")
 within "${got#* }" "${want#* }" 0.00417 || fail "Liberty hang-up: slip at ${got#* } s, CSV ${want#* } s"
 lft=$(sed -n "s/^Frame Time: //p" "$tmp/lib4.bvh")
 grep -q "^Frame Time: $lft$" "$tmp/libhup.bvh" || fail "Liberty hang-up: BVH Frame Time is not the CSV's $lft"
-# every residual row's time and joint is a row of the CSV's log; the rows
-# missing are the gap's (at 30-32.1 s of take) and no other
-set -- $(awk -F, 'FNR == 1 { file++; next }
-    file == 1 { seen[$1 "," $2] = 1; all[$1 "," $2] = $1; next }
-    { n++; if (!(($1 "," $2) in seen)) bad++; else delete all[$1 "," $2] }
-    END { for (k in all) { miss++; if (all[k] < 30 || all[k] > 32.2) out++ }
+# every residual row's time (the Liberty's is in ms) and joint is a row of
+# the CSV's log; the rows missing are the gap's (after the clock's last
+# frame, before 32 s and a frame) and no other: the frames after the gap
+# are at their take times
+set -- $(awk -F, -v b="$back" 'FNR == 1 { file++; next }
+    { k = sprintf("%.3f", $1) "," $2 }
+    file == 1 { seen[k] = 1; all[k] = $1; next }
+    { n++; if (!(k in seen)) bad++; else delete all[k] }
+    END { for (k in all) { miss++; if (all[k] <= b + 0.0001 || all[k] > 32.005) out++ }
           printf "%d %d %d %d\n", n, bad + 0, miss + 0, out + 0 }' "$tmp/lib4.res" "$tmp/libhup.res")
 [ "$2" = 0 ] || fail "Liberty hang-up: $2 of $1 residual rows at a time the CSV has no row for"
 [ "$4" = 0 ] && [ "$3" -ge 1440 ] ||
     fail "Liberty hang-up: $3 CSV rows missing, $4 of them outside the gap"
 ok "Liberty hang-up: daemon = capture offline; clock $back s at the gap; slip ${got#* } s (CSV ${want#* }); Frame Time $lft; $1 residual rows at the CSV's times, $3 lost in the gap"
+
+# sensors missing from frames (2 % of the samples dropped): the CSV and a
+# Liberty give the same residual rows (its time stamps say where a frame
+# ends; a Flock or a Fastrak, without them, takes a few for corrupted
+# addresses and drops them)
+printf '%s\n' "pelvis -" "chest pelvis" "head chest" "l_upperarm chest" "l_forearm l_upperarm" \
+    "l_hand l_forearm" "r_upperarm chest" "r_forearm r_upperarm" "r_hand r_forearm" \
+    "l_thigh pelvis" "l_shank l_thigh" "l_foot l_shank" "r_thigh pelvis" "r_shank r_thigh" \
+    "r_foot r_shank" >"$tmp/take.hier"
+"$BIN/skelcal-sim" --model human --motion exercise --frames 1500 --rate 100 --dropout 0.02 \
+    --transmitter 0.75,-0.385,0.31 --out "$tmp/drop" >/dev/null || fail "skelcal-sim (dropouts)"
+"$BIN/skelcal-solve" --quiet --hierarchy "$tmp/take.hier" --report "$tmp/drop.json" \
+    --residuals "$tmp/drop.res" "$tmp/drop.csv" || fail "skelcal-solve on the take with dropouts"
+rm -f "$tmp/tty"
+start_rig "$tmp/tty" --tracker liberty --fast "$tmp/drop.csv"
+timeout 120 "$BIN/skelcald" --port "$tmp/tty" --tracker liberty --sensors "$sensors" \
+    --hierarchy "$tmp/take.hier" --report "$tmp/libdrop.json" --capture "$tmp/libdrop.cap" \
+    --residuals "$tmp/libdrop.res" --status "$tmp/libdrop.log" --exit-on-hangup --retries 2 ||
+    fail "dropouts: skelcald exit $?"
+wait "$rig_pid" || fail "dropouts: the rig"
+set -- $(res_diff "$tmp/drop.res" "$tmp/libdrop.res")
+[ "$1" = "$2" ] && [ "$3" = 0 ] && [ "$6" = 0 ] ||
+    fail "dropouts: Liberty residual rows $2 ($3 other joints, $6 in another segment), CSV $1"
+within "$4" 0 0.0005 || fail "dropouts: a residual row's time $4 s off the CSV's"
+grep -q '"bad_records": 0' "$tmp/libdrop.json" || fail "dropouts: Liberty records dropped"
+ok "sensors missing from frames: a Liberty's residual log = the CSV's, $1 rows (times within $4 s)"
 
 # kill -9 at 30 s of take (the rig stalls there), resumed from the checkpoint:
 # the resumed daemon re-reads its capture, so it = its capture offline

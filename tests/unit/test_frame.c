@@ -144,6 +144,40 @@ static void test_corrupted_addresses(void **state)
     assert_int_equal(fr.disordered, 2);
     assert_int_equal(fr.frames, 2);
 }
+
+/* Time-stamped records (a Liberty) with sensors missing from frames: the
+** records' times say where a frame ends, none is taken for a corrupted
+** address; without time stamps the same sequence loses one. */
+static void test_missing_sensors_with_time_stamps(void **state)
+{
+    (void)state;
+    /* frame 0: 0 1 2 3 (4 missing); frame 1: 0 (1 missing) 2 3 4; frame 2: 0 1 2 3 4 */
+    static const unsigned seq[] = {0, 1, 2, 3, 0, 2, 3, 4, 0, 1, 2, 3, 4};
+    static const int frame_of[] = {0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 2};
+    static const uint64_t want[] = {15, 1 | 4 | 8 | 16, 31};
+    for (int stamped = 1; stamped >= 0; stamped--) {
+        struct skc_framer fr;
+        struct skc_frame f;
+        skc_framer_init(&fr, 0, 31);
+        int nf = 0;
+        for (int k = 0; k < 13; k++) {
+            struct skc_sample s = smp(seq[k], stamped ? 0.01 * frame_of[k] : (double)NAN);
+            if (skc_framer_add(&fr, &s, &f)) {
+                if (stamped) {
+                    assert_int_equal(f.present, want[nf]);
+                    assert_near(f.time_s, 0.01 * nf, 0);
+                }
+                nf++;
+            }
+        }
+        if (stamped) {
+            assert_int_equal(nf, 3);
+            assert_int_equal(fr.disordered, 0);
+        } else {
+            assert_int_equal(fr.disordered, 1); /* frame 1's 0, taken for a corrupted 1 */
+        }
+    }
+}
 #endif
 
 int main(void)
@@ -153,6 +187,7 @@ int main(void)
         cmocka_unit_test(test_by_repetition_and_expected),
 #if SKC_MAX_SENSORS >= 5
         cmocka_unit_test(test_corrupted_addresses),
+        cmocka_unit_test(test_missing_sensors_with_time_stamps),
 #endif
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
