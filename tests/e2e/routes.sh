@@ -351,19 +351,21 @@ want=$(slip_of "$tmp/lib4.json")
 within "${got#* }" "${want#* }" 0.00417 || fail "Liberty hang-up: slip at ${got#* } s, CSV ${want#* } s"
 lft=$(sed -n "s/^Frame Time: //p" "$tmp/lib4.bvh")
 grep -q "^Frame Time: $lft$" "$tmp/libhup.bvh" || fail "Liberty hang-up: BVH Frame Time is not the CSV's $lft"
-# every residual row's time (the Liberty's is in ms) and joint is a row of
-# the CSV's log; the rows missing are the gap's (after the clock's last
-# frame, before 32 s and a frame) and no other: the frames after the gap
-# are at their take times
+# every residual row's frame (its time x 240 Hz, the Liberty's in ms) and
+# joint is a row of the CSV's log; the CSV's rows missing are those of the
+# gap, from the clock's last frame (read in part) to 32 s, and every row of
+# the 2 s unplugged is missing: the frames after the gap are at their take
+# times
 set -- $(awk -F, -v b="$back" 'FNR == 1 { file++; next }
-    { k = sprintf("%.3f", $1) "," $2 }
+    { k = int($1 * 240 + 0.5) "," $2 }
     file == 1 { seen[k] = 1; all[k] = $1; next }
-    { n++; if (!(k in seen)) bad++; else delete all[k] }
-    END { for (k in all) { miss++; if (all[k] <= b + 0.0001 || all[k] > 32.005) out++ }
-          printf "%d %d %d %d\n", n, bad + 0, miss + 0, out + 0 }' "$tmp/lib4.res" "$tmp/libhup.res")
+    { n++; if (!(k in seen)) bad++; else { delete all[k]; if ($1 >= 30 && $1 < 31.999) in_gap++ } }
+    END { for (k in all) { miss++; if (all[k] < b - 0.0001 || all[k] >= 31.999) out++ }
+          printf "%d %d %d %d %d\n", n, bad + 0, miss + 0, out + 0, in_gap + 0 }' \
+    "$tmp/lib4.res" "$tmp/libhup.res")
 [ "$2" = 0 ] || fail "Liberty hang-up: $2 of $1 residual rows at a time the CSV has no row for"
-[ "$4" = 0 ] && [ "$3" -ge 1440 ] ||
-    fail "Liberty hang-up: $3 CSV rows missing, $4 of them outside the gap"
+[ "$4" = 0 ] && [ "$5" = 0 ] && [ "$3" -ge 960 ] ||
+    fail "Liberty hang-up: $3 CSV rows missing, $4 of them outside the gap after $back s; $5 rows in the 2 s unplugged"
 ok "Liberty hang-up: daemon = capture offline; clock $back s at the gap; slip ${got#* } s (CSV ${want#* }); Frame Time $lft; $1 residual rows at the CSV's times, $3 lost in the gap"
 
 # sensors missing from frames (2 % of the samples dropped): the CSV and a

@@ -21,6 +21,11 @@
 ** 15 mm. That one is outside the targets: the loose sensor's swings look like
 ** slips until two of them have come back (then it is reported as loose and
 ** no longer restarted), and its slips are found late or not confirmed.
+**
+** With --take / --row it serves tools/bench/slip_routes.sh: one take per
+** slipped sensor (a 60 s walk at 100 Hz, quantised as a Flock at 72 in) and
+** its row of the routes table, computed in-process or from a program's
+** report by the same function, so that the routes' tables compare.
 */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
