@@ -344,11 +344,11 @@ same_offline libhup chest
 back=$(field device_back take_s "$tmp/libhup.log")
 awk -v b="$back" 'BEGIN { exit !(b >= 28 && b <= 30) }' ||
     fail "Liberty hang-up: the clock at the gap says $back s, not 28-30"
-got=$(slip_of "$tmp/libhup.json")
-want=$(slip_of "$tmp/lib4.json")
-[ "$(echo "$got" | wc -l)" = "$(echo "$want" | wc -l)" ] && [ "${got%% *}" = "${want%% *}" ] ||
-    fail "Liberty hang-up: slips '$got', CSV '$want'"
-within "${got#* }" "${want#* }" 0.00417 || fail "Liberty hang-up: slip at ${got#* } s, CSV ${want#* } s"
+lgot=$(slip_of "$tmp/libhup.json")
+lwant=$(slip_of "$tmp/lib4.json")
+[ "$(echo "$lgot" | wc -l)" = "$(echo "$lwant" | wc -l)" ] && [ "${lgot%% *}" = "${lwant%% *}" ] ||
+    fail "Liberty hang-up: slips '$lgot', CSV '$lwant'"
+within "${lgot#* }" "${lwant#* }" 0.00417 || fail "Liberty hang-up: slip at ${lgot#* } s, CSV ${lwant#* } s"
 lft=$(sed -n "s/^Frame Time: //p" "$tmp/lib4.bvh")
 grep -q "^Frame Time: $lft$" "$tmp/libhup.bvh" || fail "Liberty hang-up: BVH Frame Time is not the CSV's $lft"
 # every residual row's frame (its time x 240 Hz, the Liberty's in ms) and
@@ -366,7 +366,7 @@ set -- $(awk -F, -v b="$back" 'FNR == 1 { file++; next }
 [ "$2" = 0 ] || fail "Liberty hang-up: $2 of $1 residual rows at a time the CSV has no row for"
 [ "$4" = 0 ] && [ "$5" = 0 ] && [ "$3" -ge 960 ] ||
     fail "Liberty hang-up: $3 CSV rows missing, $4 of them outside the gap after $back s; $5 rows in the 2 s unplugged"
-ok "Liberty hang-up: daemon = capture offline; clock $back s at the gap; slip ${got#* } s (CSV ${want#* }); Frame Time $lft; $1 residual rows at the CSV's times, $3 lost in the gap"
+ok "Liberty hang-up: daemon = capture offline; clock $back s at the gap; slip ${lgot#* } s (CSV ${lwant#* }); Frame Time $lft; $1 residual rows at the CSV's times, $3 lost in the gap"
 
 # sensors missing from frames (2 % of the samples dropped): the CSV and a
 # Liberty give the same residual rows (its time stamps say where a frame
