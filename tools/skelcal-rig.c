@@ -76,7 +76,7 @@ static const char usage[] =
     "                  tracker's usual speed)\n"
     "  --faults SPEC   drop=P,flip=P,dup=P,stuck=N@T,swap=P,cut=P,garbage=N@T,stall=S@T,\n"
     "                  hangup=S@T,unplug=S@T,mute=NAME@T,seed=N\n"
-    "  --link PATH     make PATH a symlink to the slave (kept across hang-ups)\n"
+    "  --link PATH     make PATH a symlink to the slave (gone while hung up)\n"
     "  --record OUT    also write the stream bytes sent (after faults) to OUT\n"
     "  --quiet         no summary on stderr\n"
     "  -h, --help      this text\n";

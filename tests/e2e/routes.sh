@@ -360,7 +360,8 @@ set -- $(awk -F, -v b="$back" 'FNR == 1 { file++; next }
     { k = int($1 * 240 + 0.5) "," $2 }
     file == 1 { seen[k] = 1; all[k] = $1; next }
     { n++; if (!(k in seen)) bad++; else { delete all[k]; if ($1 >= 30 && $1 < 31.999) in_gap++ } }
-    END { for (k in all) { miss++; if (all[k] < b - 0.0001 || all[k] >= 31.999) out++ }
+    END { bf = int(b * 240 + 0.5)
+          for (k in all) { f = int(all[k] * 240 + 0.5); miss++; if (f < bf || f >= 7680) out++ }
           printf "%d %d %d %d %d\n", n, bad + 0, miss + 0, out + 0, in_gap + 0 }' \
     "$tmp/lib4.res" "$tmp/libhup.res")
 [ "$2" = 0 ] || fail "Liberty hang-up: $2 of $1 residual rows at a time the CSV has no row for"
