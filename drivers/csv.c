@@ -67,116 +67,231 @@ static int wide_decimal(uint64_t w, int e, double *out)
 #endif
 }
 
-/* The fields' plain decimals ([+-]digits[.digits][e[+-]digits]) whose
-** digits, leading zeros aside, make an integer w of at most 19 digits and
-** whose power of ten is within 10^+-22. For w <= 2^53, w and 10^|e| are
-** exact doubles, so w * 10^e and w / 10^-e are each one correctly rounded
-** operation, the double strtod gives (Clinger's fast path); wider w go
-** through wide_decimal. 0 for anything else, left to strtod: more
-** digits, far exponents, hexadecimal, inf and nan, blanks. Needs doubles
-** evaluated in double (FLT_EVAL_METHOD 0), not x87's extended registers. */
-static int plain_decimal(const char *s, double *out)
+#if defined(__GNUC__) && defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+#define SWAR_DIGITS 1
+static const uint64_t pow10_u64[9] = {1, 10, 100, 1000, 10000, 100000, 1000000, 10000000,
+                                      100000000};
+
+/* Up to 8 digits at once from the 8 bytes at p (SWAR): how many of them
+** lead (0..8), their value appended to *v. A byte b is a digit when neither
+** b + 0x46 nor b - 0x30 sets its top bit; a carry or borrow between bytes
+** only starts at a byte that already failed, so the first failure is
+** exact. The k digits are shifted to the low end of the number (zeros
+** before them), neighbours pair up into 2-digit numbers in the even bytes
+** (10 d0 + d1, ...), and two multiplies place the four pairs (x 1e6, 1e4,
+** 1e2, 1) in the upper half. */
+static inline int some_digits(const char *p, uint64_t *v)
+{
+    uint64_t x;
+    memcpy(&x, p, sizeof x);
+    uint64_t t = x - 0x3030303030303030u;
+    uint64_t bad = ((x + 0x4646464646464646u) | t) & 0x8080808080808080u;
+    int k = bad ? __builtin_ctzll(bad) >> 3 : 8;
+    if (k == 0)
+        return 0;
+    t <<= 8 * (8 - k);
+    t = t * 10 + (t >> 8);
+    const uint64_t even = 0x000000FF000000FFu;
+    t = ((t & even) * (100 + (1000000ull << 32)) + ((t >> 16) & even) * (1 + (10000ull << 32))) >>
+        32;
+    *v = *v * pow10_u64[k] + t;
+    return k;
+}
+#else
+#define SWAR_DIGITS 0
+#endif
+
+/* The digits from p (up to end) appended to *w, wrapping past 19 of them
+** (the caller counts them and refuses such); the first non-digit. */
+static inline const char *digits(const char *p, const char *end, uint64_t *w)
+{
+    uint64_t v = *w;
+#if SWAR_DIGITS
+    while (end - p >= 8) {
+        int k = some_digits(p, &v);
+        p += k;
+        if (k < 8) {
+            *w = v;
+            return p;
+        }
+    }
+#endif
+    for (; p < end && (unsigned)(*p - '0') < 10u; p++)
+        v = 10 * v + (uint64_t)(*p - '0');
+    *w = v;
+    return p;
+}
+
+/* A plain decimal ([+-]digits[.digits][e[+-]digits]) at the start of
+** [s, end) whose digits, leading zeros aside, make an integer w of at most
+** 19 digits and whose power of ten is within 10^+-22: *out, and the first
+** character after it. For w <= 2^53, w and 10^|e| are exact doubles, so
+** w * 10^e and w / 10^-e are each one correctly rounded operation, the
+** double strtod gives (Clinger's fast path); wider w go through
+** wide_decimal. NULL for anything else, left to strtod: more digits, far
+** exponents, hexadecimal, inf and nan, blanks. Needs doubles evaluated in
+** double (FLT_EVAL_METHOD 0), not x87's extended registers. */
+static const char *plain_decimal(const char *s, const char *end, double *out)
 {
     const char *p = s;
-    int neg = *p == '-';
-    if (*p == '-' || *p == '+')
+    int neg = p < end && *p == '-';
+    if (p < end && (*p == '-' || *p == '+'))
         p++;
-    /* w wraps past 19 digits: such fields are refused below */
     uint64_t w = 0;
     const char *digit0 = p;
-    while (*p == '0')
+    while (p < end && *p == '0')
         p++;
     const char *first = p; /* the first significant digit, if any */
-    for (; (unsigned)(*p - '0') < 10u; p++)
-        w = 10 * w + (uint64_t)(*p - '0');
-    int any = p > digit0, digits = (int)(p - first), e = 0;
-    if (*p == '.') {
+    p = digits(p, end, &w);
+    int any = p > digit0, n = (int)(p - first), e = 0;
+    if (p < end && *p == '.') {
         const char *frac = ++p;
-        if (digits == 0)
-            while (*p == '0')
+        if (n == 0)
+            while (p < end && *p == '0')
                 p++;
         first = p;
-        for (; (unsigned)(*p - '0') < 10u; p++)
-            w = 10 * w + (uint64_t)(*p - '0');
-        digits += (int)(p - first);
+        p = digits(p, end, &w);
+        n += (int)(p - first);
         e = -(int)(p - frac);
         any |= p > frac;
     }
-    if (!any || digits > 19)
-        return 0;
-    if (*p == 'e' || *p == 'E') {
+    if (!any || n > 19 || FLT_EVAL_METHOD != 0)
+        return NULL;
+    if (p < end && (*p == 'e' || *p == 'E')) {
         p++;
-        int eneg = *p == '-', x = 0, n = 0;
-        if (*p == '-' || *p == '+')
+        int eneg = p < end && *p == '-', x = 0, k = 0;
+        if (p < end && (*p == '-' || *p == '+'))
             p++;
-        for (; *p >= '0' && *p <= '9' && n < 4; p++, n++)
+        for (; p < end && (unsigned)(*p - '0') < 10u && k < 4; p++, k++)
             x = 10 * x + (*p - '0');
-        if (n == 0)
-            return 0;
+        if (k == 0)
+            return NULL;
         e += eneg ? -x : x;
     }
-    if (*p || FLT_EVAL_METHOD != 0)
-        return 0;
     double v = (double)w;
     if (w != 0) {
         if (e < -22 || e > 22)
-            return 0;
+            return NULL;
         if (w <= (uint64_t)1 << 53)
             v = e < 0 ? v / exact_pow10[-e] : v * exact_pow10[e];
         else if (!wide_decimal(w, e, &v))
-            return 0;
+            return NULL;
     }
     *out = neg ? -v : v;
-    return 1;
+    return p;
 }
 
 int skc_csv_number(const char *s, double *out)
 {
-    if (plain_decimal(s, out))
+    const char *end = s + strlen(s);
+    if (plain_decimal(s, end, out) == end)
         return 1;
-    char *end;
+    char *stop;
     if (!*s)
         return 0;
-    *out = strtod(s, &end);
-    return *end == '\0';
+    *out = strtod(s, &stop);
+    return *stop == '\0';
 }
 
-static int sensor_index(struct skc_csv *p, const char *name, unsigned *out)
+static int same_name(const struct skc_csv *p, int i, const char *name, size_t len)
 {
-    for (int i = 0; i < p->n_names; i++)
-        if (strcmp(p->names[i], name) == 0) {
-            *out = (unsigned)i;
-            return 1;
+    return p->name_len[i] == len && memcmp(p->names[i], name, len) == 0;
+}
+
+/* FNV-1a, folded: the slot a name's probe starts at. */
+static unsigned name_slot(const char *name, size_t len)
+{
+    uint32_t h = 2166136261u;
+    for (size_t i = 0; i < len; i++)
+        h = (h ^ (unsigned char)name[i]) * 16777619u;
+    return (h ^ h >> 16) & (SKC_CSV_SLOTS - 1);
+}
+
+_Static_assert(SKC_CSV_SLOTS >= 2 * SKC_MAX_SENSORS && SKC_CSV_SLOTS <= 256 &&
+                   (SKC_CSV_SLOTS & (SKC_CSV_SLOTS - 1)) == 0,
+               "SKC_CSV_SLOTS: a power of two, at least twice SKC_MAX_SENSORS, at most 256");
+_Static_assert(SKC_NAME_MAX <= 256, "a name's length must fit name_len's byte");
+
+/* The index of the name (len bytes, no NUL needed), a new one on first
+** sight. The row after sensor i's is usually i + 1's (the first one's after
+** the last): that one name is compared first, the table probed only when
+** it is not the one. The table is never more than half full, so an empty
+** slot ends every probe. */
+static int sensor_index(struct skc_csv *p, const char *name, size_t len, unsigned *out)
+{
+    int i = p->guess;
+    if (i >= p->n_names || !same_name(p, i, name, len)) {
+        unsigned h = name_slot(name, len);
+        while (p->slot[h] && !same_name(p, p->slot[h] - 1, name, len))
+            h = (h + 1) & (SKC_CSV_SLOTS - 1);
+        if (p->slot[h]) {
+            i = p->slot[h] - 1;
+        } else {
+            if (len == 0 || len >= SKC_NAME_MAX || memchr(name, ' ', len)) {
+                fail(p, len ? "sensor name too long or has a space" : "empty sensor name");
+                return 0;
+            }
+            if (p->n_names >= SKC_MAX_SENSORS) {
+                fail(p, "too many sensors (SKC_MAX_SENSORS)");
+                return 0;
+            }
+            i = p->n_names++;
+            memcpy(p->names[i], name, len);
+            p->names[i][len] = '\0';
+            p->name_len[i] = (unsigned char)len;
+            p->slot[h] = (unsigned char)(i + 1);
         }
-    size_t len = strlen(name);
-    if (len == 0 || len >= SKC_NAME_MAX || strchr(name, ' ')) {
-        fail(p, len ? "sensor name too long or has a space" : "empty sensor name");
-        return 0;
     }
-    if (p->n_names >= SKC_MAX_SENSORS) {
-        fail(p, "too many sensors (SKC_MAX_SENSORS)");
-        return 0;
-    }
-    memcpy(p->names[p->n_names], name, len + 1);
-    *out = (unsigned)p->n_names++;
+    p->guess = i + 1 < p->n_names ? i + 1 : 0;
+    *out = (unsigned)i;
     return 1;
 }
 
-/* One complete line (NUL-terminated, no newline). */
-static enum skc_feed line(struct skc_csv *p, struct skc_sample *out)
+/* A row's 9 fields in one pass over [s, end) (the line as it came, not
+** copied, not NUL-terminated): 1 when every number is one plain_decimal
+** reads whole and there are exactly 9 fields. 0 leaves the row to the
+** general path (split, strtod, the first problem's message), which gives
+** the same numbers wherever this one gives any. */
+static int fast_fields(const char *s, const char *end, double v[9], const char **name,
+                       size_t *len)
 {
-    char *s = p->line;
-    size_t n = strlen(s);
+    const char *p = s;
+    for (int i = 0; i < 9; i++) {
+        if (i == 1) {
+            const char *c = memchr(p, ',', (size_t)(end - p));
+            if (!c)
+                return 0;
+            *name = p;
+            *len = (size_t)(c - p);
+            p = c + 1;
+            continue;
+        }
+        p = plain_decimal(p, end, &v[i]);
+        if (!p)
+            return 0;
+        if (i == 8)
+            return p == end;
+        if (p == end || *p != ',')
+            return 0;
+        p++;
+    }
+    return 0;
+}
+
+/* One complete line of n bytes, no newline: in p->line, or in the caller's
+** buffer (then shorter than p->line and without a NUL byte). */
+static enum skc_feed line(struct skc_csv *p, const char *s, size_t n, struct skc_sample *out)
+{
     while (n && (s[n - 1] == '\r' || s[n - 1] == ' '))
-        s[--n] = '\0';
-    if (s[0] == '#' || (n == 0 && p->have_header))
+        n--;
+    if ((n && s[0] == '#') || (n == 0 && p->have_header))
         return SKC_FEED_NONE;
     if (!p->have_header) {
         if (n == 0)
             return SKC_FEED_NONE;
-        if (strcmp(s, header) != 0) {
+        if (n != sizeof header - 1 || memcmp(s, header, n) != 0) {
             p->fatal = 1;
-            if (!strncmp(s, "\xEF\xBB\xBF", 3))
+            if (n >= 3 && !memcmp(s, "\xEF\xBB\xBF", 3))
                 fail(p, "not a pose CSV v1: it begins with a UTF-8 byte-order mark (EF BB BF); "
                         "save it without one");
             else
@@ -186,30 +301,40 @@ static enum skc_feed line(struct skc_csv *p, struct skc_sample *out)
         p->have_header = 1;
         return SKC_FEED_NONE;
     }
-    char *field[9];
-    int k = 0;
-    field[k++] = s;
-    for (char *c = s; *c; c++)
-        if (*c == ',') {
-            *c = '\0';
-            if (k == 9) {
-                fail(p, "more than 9 fields");
-                return SKC_FEED_NONE;
-            }
-            field[k++] = c + 1;
-        }
-    if (k != 9) {
-        fail(p, "fewer than 9 fields");
-        return SKC_FEED_NONE;
-    }
     double v[9];
-    for (int i = 0; i < 9; i++)
-        if (i != 1 && !skc_csv_number(field[i], &v[i])) {
-            fail(p, "a field is not a number");
+    const char *name = NULL;
+    size_t name_len = 0;
+    if (!fast_fields(s, s + n, v, &name, &name_len)) {
+        /* the general path, on a NUL-terminated copy split in place */
+        if (s != p->line)
+            memcpy(p->line, s, n);
+        p->line[n] = '\0';
+        char *field[9];
+        int k = 0;
+        field[k++] = p->line;
+        for (char *c = p->line; *c; c++)
+            if (*c == ',') {
+                *c = '\0';
+                if (k == 9) {
+                    fail(p, "more than 9 fields");
+                    return SKC_FEED_NONE;
+                }
+                field[k++] = c + 1;
+            }
+        if (k != 9) {
+            fail(p, "fewer than 9 fields");
             return SKC_FEED_NONE;
         }
+        for (int i = 0; i < 9; i++)
+            if (i != 1 && !skc_csv_number(field[i], &v[i])) {
+                fail(p, "a field is not a number");
+                return SKC_FEED_NONE;
+            }
+        name = field[1];
+        name_len = strlen(name);
+    }
     unsigned idx;
-    if (!sensor_index(p, field[1], &idx))
+    if (!sensor_index(p, name, name_len, &idx))
         return SKC_FEED_NONE;
     memset(out, 0, sizeof *out);
     out->time_s = v[0];
@@ -237,19 +362,21 @@ enum skc_feed skc_csv_feed(struct skc_csv *p, uint8_t byte, struct skc_sample *o
         return SKC_FEED_NONE;
     }
     p->lineno++;
-    p->line[p->len] = '\0';
+    size_t n = p->len;
+    p->line[n] = '\0';
     p->len = 0;
-    if (p->overflow) {
-        p->overflow = 0;
+    /* both flags end with their line, even when one of them refused it */
+    int overflow = p->overflow, nul = p->nul;
+    p->overflow = p->nul = 0;
+    if (overflow) {
         fail(p, "line too long");
         return SKC_FEED_NONE;
     }
-    if (p->nul) {
-        p->nul = 0;
+    if (nul) {
         fail(p, "NUL byte in line");
         return SKC_FEED_NONE;
     }
-    return line(p, out);
+    return line(p, p->line, n, out);
 }
 
 enum skc_feed skc_csv_finish(struct skc_csv *p, struct skc_sample *out)
@@ -281,7 +408,9 @@ static enum skc_feed host_feed(void *st, uint8_t byte, struct skc_sample *out)
 
 /* skc_csv_feed over buf: the bytes before a newline are what skc_csv_feed
 ** does with each (kept up to the line's capacity, overflow and NUL noted)
-** done for the run at once; the newline itself goes through skc_csv_feed. */
+** done for the run at once; the newline itself goes through skc_csv_feed.
+** A whole line in buf that fits the line and has no NUL byte is read where
+** it is, not copied. */
 static size_t host_feed_many(void *st, const uint8_t *buf, size_t len, struct skc_sample *out,
                              enum skc_feed *got)
 {
@@ -291,7 +420,16 @@ static size_t host_feed_many(void *st, const uint8_t *buf, size_t len, struct sk
     while (used < len && !p->fatal) {
         const uint8_t *at = buf + used, *nl = memchr(at, '\n', len - used);
         size_t run = nl ? (size_t)(nl - at) : len - used;
-        p->nul |= memchr(at, '\0', run) != NULL;
+        int nul = memchr(at, '\0', run) != NULL;
+        if (nl && p->len == 0 && !p->overflow && !p->nul && run < sizeof p->line && !nul) {
+            p->bytes += run + 1;
+            p->lineno++;
+            used += run + 1;
+            if ((*got = line(p, (const char *)at, run, out)) == SKC_FEED_SAMPLE)
+                return used;
+            continue;
+        }
+        p->nul |= nul;
         size_t room = sizeof p->line - 1 - p->len, keep = run < room ? run : room;
         memcpy(p->line + p->len, at, keep);
         p->len += (unsigned)keep;

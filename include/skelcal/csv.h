@@ -24,6 +24,10 @@
 #define SKC_CSV_LINE_MAX 512
 #endif
 
+/* Slots of the sensor-name table: a power of two, at least twice
+** SKC_MAX_SENSORS (at most 64), and index + 1 must fit a byte. */
+#define SKC_CSV_SLOTS 128
+
 struct skc_csv {
     char line[SKC_CSV_LINE_MAX];
     uint64_t bytes;        /* bytes fed through the driver table */
@@ -35,6 +39,12 @@ struct skc_csv {
     int fatal;             /* the header was wrong: the rest is ignored */
     int n_names;
     char names[SKC_MAX_SENSORS][SKC_NAME_MAX];
+    unsigned char name_len[SKC_MAX_SENSORS];
+    /* name -> index: the one after the last row's first (rows come in the
+    ** same order frame after frame), then an open-addressing hash table of
+    ** index + 1 (0: empty), at most half full */
+    int guess;
+    unsigned char slot[SKC_CSV_SLOTS];
     uint64_t rows;         /* good rows delivered */
     uint64_t bad_rows;     /* rows refused */
     char error[160];       /* first error, "line N: ..."; empty if none */
