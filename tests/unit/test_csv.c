@@ -100,6 +100,16 @@ static void test_long_line_and_nul(void **state)
         r = skc_csv_feed(&p, (uint8_t)nul[i], &s);
     assert_int_equal(r, SKC_FEED_NONE);
     assert_int_equal(p.bad_rows, 2);
+    /* an overlong line with a NUL in it: one bad row, and the good row after
+    ** it is read (the NUL belongs to the refused line only) */
+    for (int i = 0; i < 2 * SKC_CSV_LINE_MAX; i++)
+        skc_csv_feed(&p, i == 7 ? '\0' : 'x', &s);
+    assert_int_equal(skc_csv_feed(&p, '\n', &s), SKC_FEED_NONE);
+    assert_int_equal(p.bad_rows, 3);
+    for (size_t i = 0; i + 1 < sizeof row; i++)
+        r = skc_csv_feed(&p, (uint8_t)row[i], &s);
+    assert_int_equal(r, SKC_FEED_SAMPLE);
+    assert_int_equal(p.bad_rows, 3);
 }
 
 static void test_wrong_header_is_fatal(void **state)
@@ -346,6 +356,179 @@ static void test_bulk_feed_equals_byte_feed(void **state)
     }
 }
 
+/* Names the reader must tell apart: prefixes of each other, the same
+** length differing in one byte, long and short; then s0, s1, ... */
+static void sensor_name(int i, char *out, size_t n)
+{
+    static const char *const tricky[] = {"a", "ab", "abc", "abd", "b", "ba", "s1", "s10",
+                                         "s01", "l_hand", "r_hand", "L_hand",
+                                         "a_name_of_thirty_one_characters"};
+    int nt = (int)(sizeof tricky / sizeof tricky[0]);
+    if (i < nt)
+        snprintf(out, n, "%s", tricky[i]);
+    else
+        snprintf(out, n, "s%d", i);
+}
+
+/* Frames of every sensor, in the order of first sight in the first frame,
+** then in a random order each frame, sometimes with a sensor left out;
+** unknown names once the reader is full. Each sample's index is checked
+** against the test's own table of names in order of first appearance
+** (strcmp), byte by byte and in one bulk feed. */
+static void test_sensor_names_many_reordered_unknown(void **state)
+{
+    (void)state;
+    enum { FRAMES = 300, CAP = 1 << 20 };
+    static char text[CAP];
+    static char want_name[SKC_MAX_SENSORS + 8][SKC_NAME_MAX];
+    static int want_index[FRAMES * (SKC_MAX_SENSORS + 2)];
+    static double want_time[FRAMES * (SKC_MAX_SENSORS + 2)];
+    int n_want = 0, rows = 0, bad = 0;
+    size_t len = (size_t)snprintf(text, CAP, "time,sensor,x,y,z,qw,qx,qy,qz\n");
+    struct skc_sim_rng r;
+    skc_sim_rng_seed(&r, 15, 7, 0);
+    int m = SKC_MAX_SENSORS;
+    int order[SKC_MAX_SENSORS];
+    for (int i = 0; i < m; i++)
+        order[i] = m - 1 - i; /* first seen: the highest names first */
+    for (int f = 0; f < FRAMES; f++) {
+        if (f > 0 && f % 3 != 0) /* shuffle (Fisher-Yates); every third frame as the last */
+            for (int i = m - 1; i > 0; i--) {
+                int j = (int)(skc_sim_rng_next(&r) % (uint64_t)(i + 1)), t = order[i];
+                order[i] = order[j];
+                order[j] = t;
+            }
+        int skip = f % 5 == 4 ? (int)(skc_sim_rng_next(&r) % (uint64_t)m) : -1;
+        for (int k = 0; k < m + (f % 50 == 49); k++) {
+            char name[SKC_NAME_MAX];
+            if (k == m)
+                snprintf(name, sizeof name, "unknown%d", f); /* one too many */
+            else if (order[k] == skip)
+                continue;
+            else
+                sensor_name(order[k], name, sizeof name);
+            len += (size_t)snprintf(text + len, CAP - len, "%d.5,%s,0.25,-1,2,1,0,0,0\n", f,
+                                    name);
+            int idx = -1;
+            for (int i = 0; i < n_want; i++)
+                if (strcmp(want_name[i], name) == 0)
+                    idx = i;
+            if (idx < 0 && n_want < SKC_MAX_SENSORS) {
+                snprintf(want_name[n_want], SKC_NAME_MAX, "%s", name);
+                idx = n_want++;
+            }
+            if (idx < 0)
+                bad++;
+            else {
+                want_time[rows] = f + 0.5;
+                want_index[rows++] = idx;
+            }
+        }
+    }
+    assert_true(len < CAP - 1);
+    assert_int_equal(n_want, m);
+    assert_true(bad == FRAMES / 50);
+
+    /* byte by byte */
+    struct skc_csv p;
+    skc_csv_init(&p);
+    struct skc_sample s;
+    int got = 0;
+    for (size_t i = 0; i < len; i++)
+        if (skc_csv_feed(&p, (uint8_t)text[i], &s) == SKC_FEED_SAMPLE) {
+            assert_true(got < rows);
+            assert_int_equal(s.sensor, want_index[got]);
+            assert_true(s.time_s == want_time[got]);
+            got++;
+        }
+    assert_int_equal(got, rows);
+    assert_int_equal(p.bad_rows, bad);
+    assert_int_equal(p.n_names, m);
+    assert_non_null(strstr(p.error, "too many sensors (SKC_MAX_SENSORS)"));
+    for (int i = 0; i < m; i++)
+        assert_string_equal(skc_csv_name(&p, (unsigned)i), want_name[i]);
+
+    /* all of it in one bulk feed (each row read where it lies) */
+    static struct skc_parser q;
+    assert_int_equal(skc_parser_init(&q, "csv", NULL), SKC_OK);
+    got = 0;
+    for (size_t i = 0; i < len;) {
+        enum skc_feed g;
+        i += skc_parser_feed_many(&q, (const uint8_t *)text + i, len - i, &s, &g);
+        if (g == SKC_FEED_SAMPLE) {
+            assert_true(got < rows);
+            assert_int_equal(s.sensor, want_index[got]);
+            got++;
+        }
+    }
+    assert_int_equal(got, rows);
+    for (int i = 0; i < m; i++)
+        assert_string_equal(skc_parser_sensor_name(&q, (unsigned)i), want_name[i]);
+}
+
+/* One printed double of a random kind for a row's field. */
+static void random_number(struct skc_sim_rng *r, char *buf, size_t n)
+{
+    double mag = pow(10.0, (double)((int)(skc_sim_rng_next(r) % 31) - 15));
+    double x = (2.0 * skc_sim_rng_uniform(r) - 1.0) * mag;
+    int prec = (int)(skc_sim_rng_next(r) % 18);
+    switch (skc_sim_rng_next(r) % 5) {
+    case 0: snprintf(buf, n, "%.*g", prec, x); break;
+    case 1: snprintf(buf, n, "%.*f", prec % 13, fmod(x, 1e7)); break;
+    case 2: snprintf(buf, n, "%.*e", prec, x); break;
+    case 3: snprintf(buf, n, "%.17g", x); break;
+    default: snprintf(buf, n, "%.*f", 6 + (int)(skc_sim_rng_next(r) % 4), fmod(x, 4.0)); break;
+    }
+}
+
+/* The numbers of rows, read in one pass where the rows lie (digits read 8
+** bytes at a time, across the commas and the line's end), are strtod's of
+** each field to the bit. */
+static void test_row_numbers_are_strtod_to_the_bit(void **state)
+{
+    (void)state;
+    enum { ROWS = 10000, CAP = 1 << 22 };
+    static char text[CAP];
+    static double want[ROWS][8];
+    struct skc_sim_rng r;
+    skc_sim_rng_seed(&r, 15, 8, 0);
+    for (int rep = 0; rep < 20; rep++) {
+        size_t len = (size_t)snprintf(text, CAP, "time,sensor,x,y,z,qw,qx,qy,qz\n");
+        for (int k = 0; k < ROWS; k++) {
+            char f[8][48];
+            for (int i = 0; i < 8; i++) {
+                random_number(&r, f[i], sizeof f[i]);
+                want[k][i] = strtod(f[i], NULL);
+            }
+            len += (size_t)snprintf(text + len, CAP - len, "%s,s%d,%s,%s,%s,%s,%s,%s,%s%s\n",
+                                    f[0], k % 7, f[1], f[2], f[3], f[4], f[5], f[6], f[7],
+                                    k % 5 == 0 ? "\r" : "");
+            assert_true(len < CAP - 1000);
+        }
+        assert_true(len < CAP - 1);
+        static struct skc_parser q;
+        assert_int_equal(skc_parser_init(&q, "csv", NULL), SKC_OK);
+        int got = 0;
+        struct skc_sample s;
+        for (size_t i = 0; i < len;) {
+            enum skc_feed g;
+            i += skc_parser_feed_many(&q, (const uint8_t *)text + i, len - i, &s, &g);
+            if (g != SKC_FEED_SAMPLE)
+                continue;
+            assert_true(got < ROWS);
+            const double v[8] = {s.time_s, s.t_m[0], s.t_m[1], s.t_m[2],
+                                 s.q[0],   s.q[1],   s.q[2],   s.q[3]};
+            for (int c = 0; c < 8; c++)
+                if (memcmp(&v[c], &want[got][c], sizeof v[c]) != 0) {
+                    print_error("row %d field %d: %a, strtod %a\n", got, c, v[c], want[got][c]);
+                    fail();
+                }
+            got++;
+        }
+        assert_int_equal(got, ROWS);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -356,6 +539,8 @@ int main(void)
         cmocka_unit_test(test_too_many_sensors),
         cmocka_unit_test(test_number_is_strtod_to_the_bit),
         cmocka_unit_test(test_bulk_feed_equals_byte_feed),
+        cmocka_unit_test(test_sensor_names_many_reordered_unknown),
+        cmocka_unit_test(test_row_numbers_are_strtod_to_the_bit),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
