@@ -115,8 +115,111 @@ static inline void pair_add(double *restrict A, double *restrict b, double *rest
 #undef M
 #undef BV
 
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(SKC_PAIR_SCALAR)
+#define PAIR_AVX2 1
+#include <immintrin.h>
+
+/* Four doubles an instruction where the CPU has AVX2 (chosen at run time:
+** the build stays baseline x86-64). No FMA: every product is rounded
+** before its sum, as above, so the doubles are the same to the bit.
+**
+** A frame's terms, 4 lanes wide in the packed order of struct skc_pair
+** (A[21], b[6], dd consecutive):
+**     A[3..6]   -= (m00 m01 m02 -1)     row 0's block, then (1,1) += 1
+**     A[8..11]  -= (m10 m11 m12 -1)     row 1's, then (2,2) += 1
+**     A[12..15] -= (m20 m21 m22 -1)     row 2's, then (3,3) += 1
+**     b[0..3]   += (ba0 ba1 ba2 -bb0)   b[4..5] -= (bb1 bb2)
+** with m_ij = (Ra[i] Rb[j] + Ra[3+i] Rb[3+j]) + Ra[6+i] Rb[6+j], ba = R_a^T d
+** and bb = R_b^T d in the same order; x - (-1) is x + 1 and x + (-y) is
+** x - y, exactly. Rows of R are loaded 4 wide: lane 3 reads on into the
+** next row (or the pose's t[0]) and the blend replaces it. */
+__attribute__((target("avx2"))) static void
+add_row_avx2(struct skc_pair *row, const struct skc_pose *a, uint64_t mask, int count,
+             const struct skc_pose *b)
+{
+    const double *Rb = b->R;
+    /* b's part, the same for the whole row */
+    const __m256d rb0 = _mm256_loadu_pd(Rb), rb1 = _mm256_loadu_pd(Rb + 3),
+                  rb2 = _mm256_loadu_pd(Rb + 6);
+    const __m256d s0 = _mm256_set1_pd(Rb[0]), s3 = _mm256_set1_pd(Rb[3]),
+                  s6 = _mm256_set1_pd(Rb[6]);
+    const __m128d rb12 = _mm_loadu_pd(Rb + 1), rb45 = _mm_loadu_pd(Rb + 4),
+                  rb78 = _mm_loadu_pd(Rb + 7);
+    const __m256d minus1 = _mm256_set1_pd(-1.0), neg3 = _mm256_setr_pd(0.0, 0.0, 0.0, -0.0);
+    const double tb0 = b->t[0], tb1 = b->t[1], tb2 = b->t[2];
+    /* the pairs to update, lowest first: no test of a bit per pair */
+    uint64_t todo = count >= 64 ? mask : mask & (((uint64_t)1 << count) - 1);
+    for (; todo; todo &= todo - 1) {
+        const int i = __builtin_ctzll(todo);
+        const double *Ra = a[i].R, *ta = a[i].t;
+        double *A = row[i].A, *bv = row[i].b;
+        const double d0 = tb0 - ta[0], d1 = tb1 - ta[1], d2 = tb2 - ta[2];
+        const __m256d D0 = _mm256_set1_pd(d0), D1 = _mm256_set1_pd(d1), D2 = _mm256_set1_pd(d2);
+#define BLOCK_ROW(r, at)                                                                       \
+    do {                                                                                       \
+        __m256d m = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(_mm256_set1_pd(Ra[r]), rb0),      \
+                                                _mm256_mul_pd(_mm256_set1_pd(Ra[3 + (r)]), rb1)), \
+                                  _mm256_mul_pd(_mm256_set1_pd(Ra[6 + (r)]), rb2));             \
+        m = _mm256_blend_pd(m, minus1, 8);                                                     \
+        _mm256_storeu_pd(A + (at), _mm256_sub_pd(_mm256_loadu_pd(A + (at)), m));               \
+    } while (0)
+        BLOCK_ROW(0, PK(0, 3));
+        BLOCK_ROW(1, PK(1, 3));
+        BLOCK_ROW(2, PK(2, 3));
+#undef BLOCK_ROW
+        A[PK(0, 0)] += 1.0;
+        A[PK(4, 4)] += 1.0;
+        A[PK(5, 5)] += 1.0;
+        /* (Ra[k], Ra[k+1], Ra[k+2], Rb[k]) for k = 0, 3, 6 */
+        const __m256d q0 = _mm256_blend_pd(_mm256_loadu_pd(Ra), s0, 8);
+        const __m256d q1 = _mm256_blend_pd(_mm256_loadu_pd(Ra + 3), s3, 8);
+        const __m256d q2 = _mm256_blend_pd(_mm256_loadu_pd(Ra + 6), s6, 8);
+        const __m256d b03 = _mm256_add_pd(
+            _mm256_add_pd(_mm256_mul_pd(q0, D0), _mm256_mul_pd(q1, D1)), _mm256_mul_pd(q2, D2));
+        _mm256_storeu_pd(bv, _mm256_add_pd(_mm256_loadu_pd(bv), _mm256_xor_pd(b03, neg3)));
+        const __m128d b45 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(rb12, _mm256_castpd256_pd128(D0)),
+                                                  _mm_mul_pd(rb45, _mm256_castpd256_pd128(D1))),
+                                       _mm_mul_pd(rb78, _mm256_castpd256_pd128(D2)));
+        _mm_storeu_pd(bv + 4, _mm_sub_pd(_mm_loadu_pd(bv + 4), b45));
+        row[i].dd += d0 * d0 + d1 * d1 + d2 * d2;
+        row[i].n++;
+    }
+}
+
+/* 1 while the AVX2 kernel is in use; -1 before the first look at the CPU. */
+static int use_avx2 = -1;
+
+static int avx2(void)
+{
+    if (use_avx2 < 0) {
+        __builtin_cpu_init();
+        use_avx2 = __builtin_cpu_supports("avx2") ? 1 : 0;
+    }
+    return use_avx2;
+}
+#endif
+
+int skc_pair_kernel(int widest)
+{
+#ifdef PAIR_AVX2
+    use_avx2 = -1;
+    if (!widest)
+        use_avx2 = 0;
+    return avx2() ? 4 : 2;
+#else
+    (void)widest;
+    return 1;
+#endif
+}
+
 void skc_pair_add(struct skc_pair *p, const struct skc_pose *a, const struct skc_pose *b)
 {
+#ifdef PAIR_AVX2
+    if (avx2()) {
+        add_row_avx2(p, a, 1, 1, b);
+        return;
+    }
+#endif
     pair_add(p->A, p->b, &p->dd, a->R, a->t, b->R, b->t);
     p->n++;
 }
@@ -124,6 +227,12 @@ void skc_pair_add(struct skc_pair *p, const struct skc_pose *a, const struct skc
 void skc_pair_add_row(struct skc_pair *row, const struct skc_pose *a, uint64_t mask, int count,
                       const struct skc_pose *b)
 {
+#ifdef PAIR_AVX2
+    if (avx2()) {
+        add_row_avx2(row, a, mask, count, b);
+        return;
+    }
+#endif
     /* b in a local: the stores into row cannot reach it, so its 12 numbers
     ** are loaded once for the whole row, not once a pair. */
     const struct skc_pose bl = *b;

@@ -41,6 +41,12 @@ void skc_pair_add(struct skc_pair *p, const struct skc_pose *a, const struct skc
 void skc_pair_add_row(struct skc_pair *row, const struct skc_pose *a, uint64_t mask, int count,
                       const struct skc_pose *b);
 
+/* The kernel skc_pair_add and skc_pair_add_row use, for tests and
+** benchmarks: widest != 0 the widest this CPU runs (x86-64 with AVX2: 4
+** doubles an instruction), 0 the portable one. Returns the lanes in use
+** (1 scalar, 2, 4). Every kernel gives the same doubles to the last bit. */
+int skc_pair_kernel(int widest);
+
 /* dst += src; dst -= src (window = running sum minus an older running sum). */
 void skc_pair_merge(struct skc_pair *dst, const struct skc_pair *src);
 void skc_pair_sub(struct skc_pair *dst, const struct skc_pair *src);
