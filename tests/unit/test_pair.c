@@ -303,6 +303,71 @@ static void test_row_update_equals_single_updates(void **state)
     assert_true(one[0].n > 0 && one[S - 1].n > 0);
 }
 
+/* Poses whose products and sums meet exact zeros and ones: rotations by
+** multiples of 90 degrees about the axes (entries 0, +-1, some -0) and
+** positions on a coarse grid, often equal (d = 0). */
+static void grid_pose(struct skc_sim_rng *r, struct skc_pose *p)
+{
+    static const double c[4] = {1.0, 0.0, -1.0, -0.0}, s4[4] = {0.0, 1.0, -0.0, -1.0};
+    int k = (int)(skc_sim_rng_next(r) % 4), axis = (int)(skc_sim_rng_next(r) % 3);
+    double R[9] = {1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0};
+    int u = (axis + 1) % 3, v = (axis + 2) % 3;
+    R[3 * u + u] = c[k];
+    R[3 * v + v] = c[k];
+    R[3 * u + v] = -s4[k];
+    R[3 * v + u] = s4[k];
+    if (skc_sim_rng_next(r) % 2)
+        memcpy(p->R, R, sizeof R);
+    else
+        skc_sim_rng_rotation(r, p->R);
+    for (int i = 0; i < 3; i++)
+        p->t[i] = 0.25 * (double)((int)(skc_sim_rng_next(r) % 3) - 1);
+}
+
+/* Every kernel this CPU runs (skc_pair_kernel), single and row updates, on
+** random and on grid poses: each sum the definition's double to the bit. */
+static void test_every_kernel_is_the_definition_to_the_bit(void **state)
+{
+    (void)state;
+    enum { S = 40, FRAMES = 3000 };
+    static struct skc_pair one[2][S], row[2][S], ref[S];
+    struct skc_pose pose[S + 1];
+    int lanes[2];
+    for (int w = 0; w < 2; w++) {
+        lanes[w] = skc_pair_kernel(w);
+        struct skc_sim_rng r;
+        skc_sim_rng_seed(&r, 15, 9, 0);
+        for (int i = 0; i < S; i++) {
+            skc_pair_reset(&one[w][i]);
+            skc_pair_reset(&row[w][i]);
+            if (w == 0)
+                skc_pair_reset(&ref[i]);
+        }
+        for (int k = 0; k < FRAMES; k++) {
+            int grid = k % 2;
+            for (int i = 0; i <= S; i++)
+                (grid ? grid_pose : random_pose)(&r, &pose[i]);
+            uint64_t mask = k % 3 ? skc_sim_rng_next(&r) : ~(uint64_t)0;
+            int count = k % 5 ? (int)(skc_sim_rng_next(&r) % (S + 1)) : S;
+            skc_pair_add_row(row[w], pose, mask, count, &pose[S]);
+            for (int i = 0; i < count; i++)
+                if (mask >> i & 1u) {
+                    skc_pair_add(&one[w][i], &pose[i], &pose[S]);
+                    if (w == 0)
+                        reference_add(&ref[i], &pose[i], &pose[S]);
+                }
+        }
+        for (int i = 0; i < S; i++) {
+            assert_pairs_identical(&one[w][i], &ref[i]);
+            assert_pairs_identical(&row[w][i], &ref[i]);
+        }
+    }
+    skc_pair_kernel(1);
+    assert_true(lanes[0] >= 1 && lanes[1] >= lanes[0]);
+    print_message("pair kernels: %d and %d lanes\n", lanes[0], lanes[1]);
+    assert_true(ref[0].n > 0 && ref[S - 1].n > FRAMES / 10);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -313,6 +378,7 @@ int main(void)
         cmocka_unit_test(test_ill_conditioned_still_agrees),
         cmocka_unit_test(test_update_is_the_definition_to_the_bit),
         cmocka_unit_test(test_row_update_equals_single_updates),
+        cmocka_unit_test(test_every_kernel_is_the_definition_to_the_bit),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
