@@ -374,7 +374,7 @@ skc_status skc_calib_add_frame(struct skc_calib *c, const struct skc_frame *f)
                 continue;
             int row = j * (j - 1) / 2;
             uint64_t held = 0; /* pairs left out of this frame's sums (src/outlier.c) */
-            for (int i = 0; i < j; i++)
+            for (int i = 0; i < j && c->outlier.held_out; i++)
                 if ((c->outlier.held_out & one << j && c->tree.parent[j] == i) ||
                     (c->outlier.held_out & one << i && c->tree.parent[i] == j))
                     held |= one << i;

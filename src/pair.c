@@ -57,7 +57,8 @@ static inline void st2(double *p, v2d v)
 {
     memcpy(p, &v, sizeof v);
 }
-static inline void pair_add(double *restrict A, double *restrict b, double *restrict dd,
+/* inlined into both callers: called, it costs a third more */
+__attribute__((always_inline)) static inline void pair_add(double *restrict A, double *restrict b, double *restrict dd,
                             const double *restrict Ra, const double *restrict ta,
                             const double *restrict Rb, const double *restrict tb)
 {
@@ -186,15 +187,18 @@ add_row_avx2(struct skc_pair *row, const struct skc_pose *a, uint64_t mask, int 
     }
 }
 
-/* 1 while the AVX2 kernel is in use; -1 before the first look at the CPU. */
-static int use_avx2 = -1;
+/* 1 while the AVX2 kernel is in use: looked up once, before main, so that
+** each update only reads it. */
+static int use_avx2;
 
-static int avx2(void)
+__attribute__((constructor)) static void pick_kernel(void)
 {
-    if (use_avx2 < 0) {
-        __builtin_cpu_init();
-        use_avx2 = __builtin_cpu_supports("avx2") ? 1 : 0;
-    }
+    __builtin_cpu_init();
+    use_avx2 = __builtin_cpu_supports("avx2") ? 1 : 0;
+}
+
+static inline int avx2(void)
+{
     return use_avx2;
 }
 #endif
@@ -202,7 +206,7 @@ static int avx2(void)
 int skc_pair_kernel(int widest)
 {
 #ifdef PAIR_AVX2
-    use_avx2 = -1;
+    pick_kernel();
     if (!widest)
         use_avx2 = 0;
     return avx2() ? 4 : 2;
