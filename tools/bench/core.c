@@ -187,12 +187,24 @@ int main(void)
     static struct skc_pair pr[4];
     double ns = 1e9, ns_def = 1e9, ns_blas = 1e9;
     blas_lib = have_ob ? &ob : &sys;
+    /* both kernels in the same run (the same doubles; skelcal/pair.h) */
+    int lanes = skc_pair_kernel(1), lanes0 = skc_pair_kernel(0);
+    double ns0 = 1e9;
+    skc_pair_kernel(1);
     for (int rep = 0; rep < 3; rep++) {
         ns = fmin(ns, bench_update(skc_pair_add, pr, 20000000));
+        if (lanes != lanes0) {
+            skc_pair_kernel(0);
+            ns0 = fmin(ns0, bench_update(skc_pair_add, pr, 20000000));
+            skc_pair_kernel(1);
+        }
         ns_def = fmin(ns_def, bench_update(definition_add, pr, 5000000));
         ns_blas = fmin(ns_blas, bench_update(blas_add, pr_blas, 1000000));
     }
+    printf("pair kernel: %d doubles an instruction (the portable one: %d)\n", lanes, lanes0);
     row("pair update (skc_pair_add, best of 3 x 20e6)", ns, "ns", "<= 8 ns");
+    if (lanes != lanes0)
+        row("  the same, the portable kernel", ns0, "ns", "");
     row("  peer: the definition's loops (A += Q^T Q, b += Q^T d)", ns_def, "ns", "");
     ratio("  ratio (definition / skc_pair_add)", ns_def / ns, "");
     char label[96];
@@ -257,7 +269,7 @@ int main(void)
     row(label, ms_all, "ms", "<= 1.5 ms");
     /* per frame: validation + all-pairs accumulation, best of 3 x 2000 */
     enum { FR = 2000 };
-    double us_frame = 1e9, us_pairs = 1e9;
+    double us_frame = 1e9, us_pairs = 1e9, us_pairs0 = 1e9;
     static struct skc_pair pairs[SKC_MAX_PAIRS];
     uint64_t all = m < 64 ? ((uint64_t)1 << m) - 1 : ~(uint64_t)0;
     for (int rep = 0; rep < 3; rep++) {
@@ -270,17 +282,30 @@ int main(void)
                 return 1;
         }
         us_frame = fmin(us_frame, (skc_measure_now_s() - t0) / FR * 1e6);
-        /* the pair loop alone, as skc_calib_add_frame runs it */
-        t0 = skc_measure_now_s();
-        for (int k = 0; k < FR; k++)
-            for (int jj = 1; jj < m; jj++)
-                skc_pair_add_row(&pairs[jj * (jj - 1) / 2], cal.last, all, jj, &cal.last[jj]);
-        us_pairs = fmin(us_pairs, (skc_measure_now_s() - t0) / FR * 1e6);
+        /* the pair loop alone, as skc_calib_add_frame runs it, each kernel */
+        for (int w = lanes != lanes0 ? 0 : 1; w <= 1; w++) {
+            skc_pair_kernel(w);
+            t0 = skc_measure_now_s();
+            for (int k = 0; k < FR; k++)
+                for (int jj = 1; jj < m; jj++)
+                    skc_pair_add_row(&pairs[jj * (jj - 1) / 2], cal.last, all, jj,
+                                     &cal.last[jj]);
+            double us = (skc_measure_now_s() - t0) / FR * 1e6;
+            if (w)
+                us_pairs = fmin(us_pairs, us);
+            else
+                us_pairs0 = fmin(us_pairs0, us);
+        }
     }
     snprintf(label, sizeof label, "frame in (validate %d + %d pair updates)", m, m * (m - 1) / 2);
     row(label, us_frame, "us", "<= 6 us");
     snprintf(label, sizeof label, "  of which the %d pair updates", m * (m - 1) / 2);
     row(label, us_pairs, "us", "");
+    if (lanes != lanes0) {
+        row("    the same, the portable kernel", us_pairs0, "us", "");
+        row("  frame in less the pair updates (validation, slip watch)", us_frame - us_pairs, "us",
+            "");
+    }
     volatile double sink = pairs[7].A[4];
     (void)sink;
 
