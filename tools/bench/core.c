@@ -166,8 +166,9 @@ int main(void)
 {
     char load[64];
     skc_measure_load(load, sizeof load);
-    printf("skelcal core benchmark (SKC_MAX_SENSORS=%d)\nload average at the start: %s\n",
-           SKC_MAX_SENSORS, load);
+    printf("skelcal core benchmark (SKC_MAX_SENSORS=%d)\nload average at the start: %s\n"
+           "clock: %s\n",
+           SKC_MAX_SENSORS, load, skc_measure_clock_name());
     static struct skc_peer_lib sys, ob;
     char why[512];
     if (skc_peer_lib_system(&sys) != 0) {

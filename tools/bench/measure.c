@@ -16,9 +16,29 @@ static double seconds(clockid_t id)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* SKC_BENCH_CLOCK=cpu: the calling thread's CPU time instead of the
+** monotonic clock, for the CPU-bound benchmarks on a shared machine (time
+** spent descheduled is not counted; what other processes do to the caches
+** still is). Read once, on the first call. */
+static int cpu_clock = -1;
+
+static int use_cpu_clock(void)
+{
+    if (cpu_clock < 0) {
+        const char *e = getenv("SKC_BENCH_CLOCK");
+        cpu_clock = e && strcmp(e, "cpu") == 0;
+    }
+    return cpu_clock;
+}
+
 double skc_measure_now_s(void)
 {
-    return seconds(CLOCK_MONOTONIC);
+    return seconds(use_cpu_clock() ? CLOCK_THREAD_CPUTIME_ID : CLOCK_MONOTONIC);
+}
+
+const char *skc_measure_clock_name(void)
+{
+    return use_cpu_clock() ? "the thread's CPU time (SKC_BENCH_CLOCK=cpu)" : "wall (monotonic)";
 }
 
 double skc_measure_cpu_s(void)

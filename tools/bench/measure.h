@@ -8,8 +8,11 @@
 
 #include <stddef.h>
 
-/* CLOCK_MONOTONIC, and this thread's CPU time, in seconds. */
+/* CLOCK_MONOTONIC (or, with SKC_BENCH_CLOCK=cpu, this thread's CPU time),
+** and this thread's CPU time, in seconds. */
 double skc_measure_now_s(void);
+/* The clock skc_measure_now_s reads, in words. */
+const char *skc_measure_clock_name(void);
 double skc_measure_cpu_s(void);
 
 /* /proc/loadavg's line into buf ("?" when unreadable). */

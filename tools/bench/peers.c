@@ -72,7 +72,7 @@ static void print_load(void)
 {
     char load[64];
     skc_measure_load(load, sizeof load);
-    printf("load average at the start: %s\n", load);
+    printf("load average at the start: %s\nclock: %s\n", load, skc_measure_clock_name());
 }
 
 /* ---- the take ------------------------------------------------------------ */
