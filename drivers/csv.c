@@ -2,10 +2,13 @@
 ** csv.c: pose CSV v1 reader (include/skelcal/csv.h).
 **
 ** Lines are collected up to SKC_CSV_LINE_MAX bytes (longer ones are refused
-** whole), then split at commas into exactly 9 fields. Numbers go through
-** strtod (the C locale: skelcal never calls setlocale) and must use the whole
-** field; the plain decimals the format carries are read without it, to the
-** same double (skc_csv_number). Validation of the values themselves (NaN,
+** whole) and must have exactly 9 fields. Numbers are what strtod gives (the
+** C locale: skelcal never calls setlocale) and must use the whole field. A
+** row whose numbers are all plain decimals is read in one pass where it lies
+** (in the caller's buffer when the bulk feed has it whole), digits 8 at a
+** time, without strtod; any other row is copied, split at its commas and
+** read field by field, strtod where needed, to the same doubles and with
+** the first problem's message. Validation of the values themselves (NaN,
 ** quaternion norm, jumps) is not the reader's job: src/pose.c does it for
 ** every source alike.
 */
