@@ -58,7 +58,8 @@ static inline void st2(double *p, v2d v)
     memcpy(p, &v, sizeof v);
 }
 /* inlined into both callers: called, it costs a third more */
-__attribute__((always_inline)) static inline void pair_add(double *restrict A, double *restrict b, double *restrict dd,
+__attribute__((always_inline)) static inline void
+pair_add(double *restrict A, double *restrict b, double *restrict dd,
                             const double *restrict Ra, const double *restrict ta,
                             const double *restrict Rb, const double *restrict tb)
 {
@@ -134,57 +135,90 @@ static inline void pair_add(double *restrict A, double *restrict b, double *rest
 ** and bb = R_b^T d in the same order; x - (-1) is x + 1 and x + (-y) is
 ** x - y, exactly. Rows of R are loaded 4 wide: lane 3 reads on into the
 ** next row (or the pose's t[0]) and the blend replaces it. */
-__attribute__((target("avx2"))) static void
-add_row_avx2(struct skc_pair *row, const struct skc_pose *a, uint64_t mask, int count,
-             const struct skc_pose *b)
+#define AVX2 __attribute__((target("avx2")))
+#define AVX2_INLINE __attribute__((target("avx2"), always_inline)) static inline
+
+/* b's part of the terms, the same for every pair of a row. */
+struct avx2_b {
+    __m256d rb0, rb1, rb2; /* R_b's rows */
+    __m256d s0, s3, s6;    /* Rb[0], Rb[3], Rb[6] in every lane */
+    __m128d rb12, rb45, rb78;
+    double t0, t1, t2;
+};
+
+AVX2_INLINE void avx2_b_load(struct avx2_b *B, const struct skc_pose *b)
 {
     const double *Rb = b->R;
-    /* b's part, the same for the whole row */
-    const __m256d rb0 = _mm256_loadu_pd(Rb), rb1 = _mm256_loadu_pd(Rb + 3),
-                  rb2 = _mm256_loadu_pd(Rb + 6);
-    const __m256d s0 = _mm256_set1_pd(Rb[0]), s3 = _mm256_set1_pd(Rb[3]),
-                  s6 = _mm256_set1_pd(Rb[6]);
-    const __m128d rb12 = _mm_loadu_pd(Rb + 1), rb45 = _mm_loadu_pd(Rb + 4),
-                  rb78 = _mm_loadu_pd(Rb + 7);
+    B->rb0 = _mm256_loadu_pd(Rb);
+    B->rb1 = _mm256_loadu_pd(Rb + 3);
+    B->rb2 = _mm256_loadu_pd(Rb + 6);
+    B->s0 = _mm256_set1_pd(Rb[0]);
+    B->s3 = _mm256_set1_pd(Rb[3]);
+    B->s6 = _mm256_set1_pd(Rb[6]);
+    B->rb12 = _mm_loadu_pd(Rb + 1);
+    B->rb45 = _mm_loadu_pd(Rb + 4);
+    B->rb78 = _mm_loadu_pd(Rb + 7);
+    B->t0 = b->t[0];
+    B->t1 = b->t[1];
+    B->t2 = b->t[2];
+}
+
+AVX2_INLINE void avx2_terms(struct skc_pair *p, const struct skc_pose *a, const struct avx2_b *B)
+{
     const __m256d minus1 = _mm256_set1_pd(-1.0), neg3 = _mm256_setr_pd(0.0, 0.0, 0.0, -0.0);
-    const double tb0 = b->t[0], tb1 = b->t[1], tb2 = b->t[2];
+    const double *Ra = a->R, *ta = a->t;
+    double *A = p->A, *bv = p->b;
+    const double d0 = B->t0 - ta[0], d1 = B->t1 - ta[1], d2 = B->t2 - ta[2];
+    const __m256d D0 = _mm256_set1_pd(d0), D1 = _mm256_set1_pd(d1), D2 = _mm256_set1_pd(d2);
+#define BLOCK_ROW(r, at)                                                                         \
+    do {                                                                                         \
+        __m256d m = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(_mm256_set1_pd(Ra[r]), B->rb0),     \
+                                                _mm256_mul_pd(_mm256_set1_pd(Ra[3 + (r)]), B->rb1)), \
+                                  _mm256_mul_pd(_mm256_set1_pd(Ra[6 + (r)]), B->rb2));            \
+        m = _mm256_blend_pd(m, minus1, 8);                                                       \
+        _mm256_storeu_pd(A + (at), _mm256_sub_pd(_mm256_loadu_pd(A + (at)), m));                 \
+    } while (0)
+    BLOCK_ROW(0, PK(0, 3));
+    BLOCK_ROW(1, PK(1, 3));
+    BLOCK_ROW(2, PK(2, 3));
+#undef BLOCK_ROW
+    A[PK(0, 0)] += 1.0;
+    A[PK(4, 4)] += 1.0;
+    A[PK(5, 5)] += 1.0;
+    /* (Ra[k], Ra[k+1], Ra[k+2], Rb[k]) for k = 0, 3, 6 */
+    const __m256d q0 = _mm256_blend_pd(_mm256_loadu_pd(Ra), B->s0, 8);
+    const __m256d q1 = _mm256_blend_pd(_mm256_loadu_pd(Ra + 3), B->s3, 8);
+    const __m256d q2 = _mm256_blend_pd(_mm256_loadu_pd(Ra + 6), B->s6, 8);
+    const __m256d b03 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(q0, D0), _mm256_mul_pd(q1, D1)),
+                                      _mm256_mul_pd(q2, D2));
+    _mm256_storeu_pd(bv, _mm256_add_pd(_mm256_loadu_pd(bv), _mm256_xor_pd(b03, neg3)));
+    const __m128d b45 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(B->rb12, _mm256_castpd256_pd128(D0)),
+                                              _mm_mul_pd(B->rb45, _mm256_castpd256_pd128(D1))),
+                                   _mm_mul_pd(B->rb78, _mm256_castpd256_pd128(D2)));
+    _mm_storeu_pd(bv + 4, _mm_sub_pd(_mm_loadu_pd(bv + 4), b45));
+    p->dd += d0 * d0 + d1 * d1 + d2 * d2;
+    p->n++;
+}
+
+AVX2 static void add_row_avx2(struct skc_pair *row, const struct skc_pose *a, uint64_t mask,
+                              int count, const struct skc_pose *b)
+{
+    struct avx2_b B;
+    avx2_b_load(&B, b);
     /* the pairs to update, lowest first: no test of a bit per pair */
     uint64_t todo = count >= 64 ? mask : mask & (((uint64_t)1 << count) - 1);
     for (; todo; todo &= todo - 1) {
         const int i = __builtin_ctzll(todo);
-        const double *Ra = a[i].R, *ta = a[i].t;
-        double *A = row[i].A, *bv = row[i].b;
-        const double d0 = tb0 - ta[0], d1 = tb1 - ta[1], d2 = tb2 - ta[2];
-        const __m256d D0 = _mm256_set1_pd(d0), D1 = _mm256_set1_pd(d1), D2 = _mm256_set1_pd(d2);
-#define BLOCK_ROW(r, at)                                                                       \
-    do {                                                                                       \
-        __m256d m = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(_mm256_set1_pd(Ra[r]), rb0),      \
-                                                _mm256_mul_pd(_mm256_set1_pd(Ra[3 + (r)]), rb1)), \
-                                  _mm256_mul_pd(_mm256_set1_pd(Ra[6 + (r)]), rb2));             \
-        m = _mm256_blend_pd(m, minus1, 8);                                                     \
-        _mm256_storeu_pd(A + (at), _mm256_sub_pd(_mm256_loadu_pd(A + (at)), m));               \
-    } while (0)
-        BLOCK_ROW(0, PK(0, 3));
-        BLOCK_ROW(1, PK(1, 3));
-        BLOCK_ROW(2, PK(2, 3));
-#undef BLOCK_ROW
-        A[PK(0, 0)] += 1.0;
-        A[PK(4, 4)] += 1.0;
-        A[PK(5, 5)] += 1.0;
-        /* (Ra[k], Ra[k+1], Ra[k+2], Rb[k]) for k = 0, 3, 6 */
-        const __m256d q0 = _mm256_blend_pd(_mm256_loadu_pd(Ra), s0, 8);
-        const __m256d q1 = _mm256_blend_pd(_mm256_loadu_pd(Ra + 3), s3, 8);
-        const __m256d q2 = _mm256_blend_pd(_mm256_loadu_pd(Ra + 6), s6, 8);
-        const __m256d b03 = _mm256_add_pd(
-            _mm256_add_pd(_mm256_mul_pd(q0, D0), _mm256_mul_pd(q1, D1)), _mm256_mul_pd(q2, D2));
-        _mm256_storeu_pd(bv, _mm256_add_pd(_mm256_loadu_pd(bv), _mm256_xor_pd(b03, neg3)));
-        const __m128d b45 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(rb12, _mm256_castpd256_pd128(D0)),
-                                                  _mm_mul_pd(rb45, _mm256_castpd256_pd128(D1))),
-                                       _mm_mul_pd(rb78, _mm256_castpd256_pd128(D2)));
-        _mm_storeu_pd(bv + 4, _mm_sub_pd(_mm_loadu_pd(bv + 4), b45));
-        row[i].dd += d0 * d0 + d1 * d1 + d2 * d2;
-        row[i].n++;
+        avx2_terms(&row[i], &a[i], &B);
     }
+}
+
+AVX2 static void add_one_avx2(struct skc_pair *p, const struct skc_pose *a,
+                              const struct skc_pose *b)
+{
+    struct avx2_b B;
+    avx2_b_load(&B, b);
+    avx2_terms(p, a, &B);
 }
 
 /* 1 while the AVX2 kernel is in use: looked up once, before main, so that
@@ -220,7 +254,7 @@ void skc_pair_add(struct skc_pair *p, const struct skc_pose *a, const struct skc
 {
 #ifdef PAIR_AVX2
     if (avx2()) {
-        add_row_avx2(p, a, 1, 1, b);
+        add_one_avx2(p, a, b);
         return;
     }
 #endif
