@@ -134,7 +134,10 @@ static inline const char *digits(const char *p, const char *end, uint64_t *w)
 ** wide_decimal. NULL for anything else, left to strtod: more digits, far
 ** exponents, hexadecimal, inf and nan, blanks. Needs doubles evaluated in
 ** double (FLT_EVAL_METHOD 0), not x87's extended registers. */
-static const char *plain_decimal(const char *s, const char *end, double *out)
+#if defined(__GNUC__)
+__attribute__((always_inline)) /* into the row's loop: 8 calls a row */
+#endif
+static inline const char *plain_decimal(const char *s, const char *end, double *out)
 {
     const char *p = s;
     int neg = p < end && *p == '-';
