@@ -490,6 +490,7 @@ static void test_row_numbers_are_strtod_to_the_bit(void **state)
     enum { ROWS = 10000, CAP = 1 << 22 };
     static char text[CAP];
     static double want[ROWS][8];
+    const int names = SKC_MAX_SENSORS < 7 ? SKC_MAX_SENSORS : 7; /* all rows good */
     struct skc_sim_rng r;
     skc_sim_rng_seed(&r, 15, 8, 0);
     for (int rep = 0; rep < 20; rep++) {
@@ -501,7 +502,7 @@ static void test_row_numbers_are_strtod_to_the_bit(void **state)
                 want[k][i] = strtod(f[i], NULL);
             }
             len += (size_t)snprintf(text + len, CAP - len, "%s,s%d,%s,%s,%s,%s,%s,%s,%s%s\n",
-                                    f[0], k % 7, f[1], f[2], f[3], f[4], f[5], f[6], f[7],
+                                    f[0], k % names, f[1], f[2], f[3], f[4], f[5], f[6], f[7],
                                     k % 5 == 0 ? "\r" : "");
             assert_true(len < CAP - 1000);
         }
