@@ -121,8 +121,12 @@ grep -q "^! SLIP l_shank $shift_mm mm at .* restarted l_shank-l_thigh,l_foot-l_s
 ok "console at 120x40: 15 rows in tree order, progress to 14 joints done, hinge axis, slip alert (l_shank $shift_mm mm)"
 # 80x24: still every row, the alert, nothing wider than the terminal
 tm resize-window -t main -x 80 -y 24
-sleep 0.5
-cap main
+# the console redraws on SIGWINCH: wait for a screen that fits (10 s at most)
+i=0
+while cap main && { [ "$(awk 'length > 80' "$m" | wc -l)" != 0 ] || [ "$(wc -l <"$m")" -gt 24 ]; }; do
+    i=$((i + 1)); [ $i -gt 100 ] && break
+    sleep 0.1
+done
 for j in pelvis r_foot l_hand; do
     grep -q "^ *$j " "$m" || { cat "$m"; fail "80x24: no row for $j"; }
 done
@@ -132,11 +136,14 @@ grep -q '^! SLIP l_shank' "$m" || { cat "$m"; fail "80x24: the alert is gone"; }
 ok "resized to 80x24: rows, alert and footer fit"
 # acknowledged alerts go, one key each (the slip, then the hang-up)
 tm send-keys -t main a
-sleep 0.5
-cap main
+i=0
+while cap main && grep -q '^! SLIP' "$m"; do
+    i=$((i + 1)); [ $i -gt 100 ] && break
+    sleep 0.1
+done
 ! grep -q '^! SLIP' "$m" || { cat "$m"; fail "the slip alert stayed after 'a'"; }
 tm send-keys -t main q
-sleep 0.5
+wait_line "$tmp/main.rc" 'console-exit=' "the console did not quit on q"
 grep -q 'console-exit=0' "$tmp/main.rc" || fail "q did not quit with 0"
 ok "'a' acknowledged the alert, 'q' quit (exit 0)"
 
