@@ -484,6 +484,11 @@ static int default_name(const char *name, int i)
     return strcmp(name, d) == 0;
 }
 
+int skc_checkpoint_is(const uint8_t *buf, size_t len)
+{
+    return len >= 8 && memcmp(buf, magic, 8) == 0;
+}
+
 skc_status skc_checkpoint_match(const struct skc_calib *loaded, const struct skc_calib *want,
                                 char *err, size_t errcap)
 {

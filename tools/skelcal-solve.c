@@ -16,6 +16,7 @@
 
 #include "skelcal/calib.h"
 #include "skelcal/capture.h"
+#include "skelcal/checkpoint.h"
 #include "skelcal/hierarchy.h"
 #include "skelcal/report.h"
 #include "skelcal/skeleton.h"
@@ -79,9 +80,117 @@ static struct skc_apply apply;
 static char hier_text[65536];
 static size_t hier_len;
 
-/* --merge: one more take into its own calibrator, then its accumulators
-** added into cal's. The take is read as the first was (its own .meta, the
-** same format and sensor names); its sensors must be cal's. */
+static int ends_with(const char *s, const char *tail)
+{
+    size_t n = strlen(s), k = strlen(tail);
+    return n >= k && !strcmp(s + n - k, tail);
+}
+
+/* --merge: the tracker of the first input that names one (a raw capture's
+** .meta, a checkpoint's session), and the first checkpoint's whole session
+** (tracker, scale and rate as asked): the other inputs must have the same. */
+static char merge_tracker[32], merge_tracker_of[4200];
+static char merge_session[SKC_CHECKPOINT_SESSION_MAX + 1], merge_session_of[4200];
+
+static int same_tracker(const char *path, const char *tracker)
+{
+    if (!tracker[0])
+        return 1;
+    if (!merge_tracker[0]) {
+        snprintf(merge_tracker, sizeof merge_tracker, "%s", tracker);
+        snprintf(merge_tracker_of, sizeof merge_tracker_of, "%s", path);
+        return 1;
+    }
+    if (strcmp(tracker, merge_tracker) == 0)
+        return 1;
+    fprintf(stderr, "skelcal-solve: --merge: %s is of a %s, %s of a %s\n", path, tracker,
+            merge_tracker_of, merge_tracker);
+    return 0;
+}
+
+/* A checkpoint (skelcald --checkpoint) instead of a take, told by its magic:
+** 1 (the image in ckpt_buf, *len bytes), 0 not one (or not readable: the
+** take's reader says why), -1 a checkpoint too large. */
+static uint8_t ckpt_buf[1 << 20];
+
+static int read_checkpoint(const char *path, size_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return 0;
+    size_t n = fread(ckpt_buf, 1, sizeof ckpt_buf, f);
+    int more = n == sizeof ckpt_buf && fgetc(f) != EOF;
+    fclose(f);
+    if (!skc_checkpoint_is(ckpt_buf, n))
+        return 0;
+    if (more) {
+        fprintf(stderr, "skelcal-solve: %s: a checkpoint larger than %zu bytes\n", path,
+                sizeof ckpt_buf);
+        return -1;
+    }
+    *len = n;
+    return 1;
+}
+
+/* one's accumulators added into cal's: the same sensors (and given parents). */
+static int merge_into(struct skc_calib *cal, struct skc_calib *one, const char *path)
+{
+    int bad;
+    if (one->mode != cal->mode) {
+        fprintf(stderr, "skelcal-solve: --merge: %s: its hierarchy was %s, this merge's is %s\n",
+                path, one->mode == SKC_HIER_GIVEN ? "given" : "inferred",
+                cal->mode == SKC_HIER_GIVEN ? "given (--hierarchy)" : "inferred");
+        return 2;
+    }
+    if (skc_calib_merge(cal, one, &bad) != SKC_OK) {
+        if (bad >= 0)
+            fprintf(stderr, "skelcal-solve: --merge: %s: sensor %s is not in %s%s\n", path,
+                    one->sensor[bad].name, "the first take",
+                    cal->mode == SKC_HIER_GIVEN ? " (or has another parent there)" : "");
+        else
+            fprintf(stderr, "skelcal-solve: --merge: %s has no sensor %s, the first take has\n",
+                    path, cal->sensor[-1 - bad].name);
+        return 2;
+    }
+    return 0;
+}
+
+/* A checkpoint into cal; the first input names cal's sensors (in its order)
+** when nothing else did. */
+static int merge_checkpoint(struct skc_calib *cal, const char *path, size_t len)
+{
+    static struct skc_calib one;
+    char session[SKC_CHECKPOINT_SESSION_MAX + 1], err[640], tracker[32] = "";
+    if (skc_checkpoint_decode_session(ckpt_buf, len, &one, session, err, sizeof err) != SKC_OK) {
+        fprintf(stderr, "skelcal-solve: %s: %s\n", path, err);
+        return 1;
+    }
+    if (!merge_session_of[0]) {
+        snprintf(merge_session, sizeof merge_session, "%s", session);
+        snprintf(merge_session_of, sizeof merge_session_of, "%s", path);
+    } else if (strcmp(session, merge_session) != 0) {
+        fprintf(stderr, "skelcal-solve: --merge: %s: tracker settings \"%s\", %s has \"%s\"\n",
+                path, session, merge_session_of, merge_session);
+        return 2;
+    }
+    if (sscanf(session, "tracker=%31s", tracker) == 1 && !same_tracker(path, tracker))
+        return 2;
+    if (one.frames == 0) {
+        fprintf(stderr, "skelcal-solve: %s: a checkpoint of no frames\n", path);
+        return 1;
+    }
+    if (cal->n == 0 && cal->mode == one.mode)
+        for (int i = 0; i < one.n; i++) {
+            int idx;
+            if (skc_calib_sensor(cal, one.sensor[i].name, &idx) != SKC_OK)
+                return 1;
+        }
+    return merge_into(cal, &one, path);
+}
+
+/* --merge: one more input into cal: a checkpoint, or a take read into its
+** own calibrator (with its own .meta, or csv for *.csv, else --format) whose
+** accumulators are then added; its sensors must be cal's. */
 static int merge_take(struct skc_calib *cal, const char *path, const char *format,
                       const char *hier, const char *const *names, int n_names, double rate,
                       double solve_interval, struct skc_unused *unused)
@@ -90,10 +199,24 @@ static int merge_take(struct skc_calib *cal, const char *path, const char *forma
     static struct skc_stream s;
     static struct skc_capture_meta m;
     char err[4400];
+    size_t len;
+    int ck = read_checkpoint(path, &len);
+    if (ck != 0)
+        return ck < 0 ? 1 : merge_checkpoint(cal, path, len);
     int have = skc_replay_meta(path, &m, err, sizeof err);
     if (have < 0) {
         fprintf(stderr, "skelcal-solve: %s\n", err);
         return 1;
+    }
+    if (have && !same_tracker(path, m.tracker))
+        return 2;
+    const char *fmt = have && m.tracker[0] ? m.tracker : ends_with(path, ".csv") ? "csv" : format;
+    static char own_buf[1024];
+    const char *own[SKC_MAX_SENSORS];
+    if (have && m.sensors[0]) {
+        int n = skc_cli_split(m.sensors, own_buf, sizeof own_buf, own, SKC_MAX_SENSORS);
+        if (n > 0)
+            names = own, n_names = n;
     }
     skc_calib_init(&one, cal->mode);
     if (hier && skc_hierarchy_parse(&one, hier_text, hier_len, err, sizeof err) != SKC_OK) {
@@ -102,8 +225,8 @@ static int merge_take(struct skc_calib *cal, const char *path, const char *forma
     }
     struct skc_driver_opts opts;
     skc_replay_opts(&m, &opts);
-    if (skc_stream_init(&s, &one, format, &opts, names, n_names, rate) != SKC_OK) {
-        fprintf(stderr, "skelcal-solve: %s: format %s\n", path, format);
+    if (skc_stream_init(&s, &one, fmt, &opts, names, n_names, rate) != SKC_OK) {
+        fprintf(stderr, "skelcal-solve: %s: format %s\n", path, fmt);
         return 2;
     }
     s.solve_interval_s = solve_interval;
@@ -126,18 +249,7 @@ static int merge_take(struct skc_calib *cal, const char *path, const char *forma
         fprintf(stderr, "skelcal-solve: %s: no usable frames\n", path);
         return 1;
     }
-    int bad;
-    if (skc_calib_merge(cal, &one, &bad) != SKC_OK) {
-        if (bad >= 0)
-            fprintf(stderr, "skelcal-solve: --merge: %s: sensor %s is not in %s%s\n", path,
-                    one.sensor[bad].name, "the first take",
-                    cal->mode == SKC_HIER_GIVEN ? " (or has another parent there)" : "");
-        else
-            fprintf(stderr, "skelcal-solve: --merge: %s has no sensor %s, the first take has\n",
-                    path, cal->sensor[-1 - bad].name);
-        return 2;
-    }
-    return 0;
+    return merge_into(cal, &one, path);
 }
 static struct skc_replay_out fit_stats;
 
@@ -287,6 +399,16 @@ int main(int argc, char **argv)
                              "--skeleton brings its hierarchy: no --hierarchy or --root");
     if (reestimate && !skeleton)
         return skc_cli_usage("skelcal-solve", usage, "--reestimate needs --skeleton");
+    if (solve_interval < 0.05)
+        return skc_cli_usage("skelcal-solve", usage, "--solve-interval: at least 0.05 s");
+    size_t ckpt_len = 0;
+    int first_ckpt = read_checkpoint(input, &ckpt_len);
+    if (first_ckpt < 0)
+        return 1;
+    if (first_ckpt && !merge)
+        return skc_cli_usage("skelcal-solve", usage,
+                             "%s is a checkpoint: give it with --merge (beside takes or alone)",
+                             input);
     {
         char meta_in[4200];
         snprintf(meta_in, sizeof meta_in, "%s.meta", input);
@@ -321,6 +443,10 @@ int main(int argc, char **argv)
         fprintf(stderr, "skelcal-solve: %s\n", merr);
         return 1;
     }
+    if (have_meta && !same_tracker(input, cap.tracker))
+        return 2;
+    if (first_ckpt)
+        format = format ? format : "checkpoint";
     if (have_meta) {
         format = format ? format : cap.tracker;
         sensors = sensors ? sensors : (cap.sensors[0] ? cap.sensors : NULL);
@@ -403,6 +529,12 @@ int main(int argc, char **argv)
             return 1;
         }
     }
+    if (first_ckpt) {
+        int rc = merge_checkpoint(&cal, input, ckpt_len);
+        if (rc != 0)
+            return rc;
+        goto more_takes;
+    }
 
     st = skc_stream_init(&stream, &cal, format, &opts, names, n_names, rate);
     if (st != SKC_OK)
@@ -413,8 +545,6 @@ int main(int argc, char **argv)
     if (skc_hierarchy_check(&cal, 0, herr, sizeof herr, hwarn, sizeof hwarn) != SKC_OK)
         return skc_cli_usage("skelcal-solve", usage, "--sensors, --hierarchy %s: %s", hier, herr);
 
-    if (solve_interval < 0.05)
-        return skc_cli_usage("skelcal-solve", usage, "--solve-interval: at least 0.05 s");
     stream.solve_interval_s = solve_interval;
     root_name = root;
     stream.on_frame = on_frame;
@@ -442,6 +572,7 @@ int main(int argc, char **argv)
     if (stream.last_error != SKC_OK)
         fprintf(stderr, "skelcal-solve: %s: frames refused: %s\n", input,
                 skc_status_str(stream.last_error));
+more_takes:
     for (int k = 1; k < n_inputs; k++) {
         int rc = merge_take(&cal, inputs[k], format, hier, names, n_names, rate, solve_interval,
                             &unused);
@@ -474,7 +605,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "skelcal-solve: solve failed: %s\n", skc_status_str(st));
         return 1;
     }
-    if (n_inputs == 1) {
+    if (n_inputs == 1 && !first_ckpt) {
         /* the whole take looked back over with the final fit: slips before
         ** the live watch armed */
         char lerr[4400];

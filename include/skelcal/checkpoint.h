@@ -80,6 +80,10 @@ skc_status skc_checkpoint_decode_session(const uint8_t *buf, size_t len, struct 
 skc_status skc_checkpoint_match(const struct skc_calib *loaded, const struct skc_calib *want,
                                 char *err, size_t errcap) SKC_CHECK;
 
+/* Whether buf (len bytes) begins as a checkpoint image does (its magic):
+** what a reader given either a take or a checkpoint tells them apart by. */
+int skc_checkpoint_is(const uint8_t *buf, size_t len);
+
 /* CRC-32 (IEEE 802.3, reflected, init and final xor 0xFFFFFFFF). */
 uint32_t skc_crc32(const uint8_t *p, size_t n);
 
