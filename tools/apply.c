@@ -5,42 +5,39 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "cli.h"
 #include "replay.h"
 #include "skelcal/stream.h"
 
-int skc_apply_take(struct skc_apply *a, const struct skc_calib *skel, const char *path,
-                   const struct skc_capture_meta *meta, const char *format,
-                   const struct skc_driver_opts *opts, const char *const *names, int n_names,
-                   double rate_hz, char *err, size_t errcap)
+int skc_apply_begin(struct skc_calib *take, const struct skc_calib *skel,
+                    const char *const *names, int n_names, char *err, size_t errcap)
 {
-    static struct skc_stream st;
-    struct skc_calib *t = &a->take;
-    skc_calib_init(t, SKC_HIER_GIVEN);
-    t->slip.enabled = 0;
-    a->n_moved = 0;
+    skc_calib_init(take, SKC_HIER_GIVEN);
+    take->slip.enabled = 0;
     for (int i = 0; i < skel->n; i++) {
         int idx;
-        if (skc_calib_sensor(t, skel->sensor[i].name, &idx) != SKC_OK || idx != i) {
+        if (skc_calib_sensor(take, skel->sensor[i].name, &idx) != SKC_OK || idx != i) {
             snprintf(err, errcap, "the skeleton's sensor %s", skel->sensor[i].name);
             return -1;
         }
     }
     for (int i = 0; i < skel->n; i++)
-        if (skc_calib_set_parent(t, i, skel->tree.parent[i]) != SKC_OK) {
+        if (skc_calib_set_parent(take, i, skel->tree.parent[i]) != SKC_OK) {
             snprintf(err, errcap, "the skeleton's tree at %s", skel->sensor[i].name);
             return -1;
         }
     for (int i = 0; i < n_names; i++)
-        if (skc_calib_find(t, names[i]) < 0) {
-            snprintf(err, errcap, "%s: sensor %s is not in the skeleton", path, names[i]);
+        if (skc_calib_find(take, names[i]) < 0) {
+            snprintf(err, errcap, "sensor %s is not in the skeleton", names[i]);
             return -2;
         }
-    if (skc_stream_init(&st, t, format, opts, names, n_names, rate_hz) != SKC_OK) {
-        snprintf(err, errcap, "format %s", format);
-        return -1;
-    }
-    if (skc_replay_feed(&st, path, meta, err, errcap) != 0)
-        return -1;
+    return 0;
+}
+
+int skc_apply_end(struct skc_apply *a, const struct skc_calib *skel, const char *path,
+                  char *err, size_t errcap)
+{
+    struct skc_calib *t = &a->take;
     if (t->n > skel->n) {
         snprintf(err, errcap, "%s: sensor %s is not in the skeleton", path,
                  t->sensor[skel->n].name);
@@ -61,6 +58,86 @@ int skc_apply_take(struct skc_apply *a, const struct skc_calib *skel, const char
         return -1;
     }
     return 0;
+}
+
+int skc_apply_take(struct skc_apply *a, const struct skc_calib *skel, const char *path,
+                   const struct skc_capture_meta *meta, const char *format,
+                   const struct skc_driver_opts *opts, const char *const *names, int n_names,
+                   double rate_hz, char *err, size_t errcap)
+{
+    static struct skc_stream st;
+    a->n_moved = 0;
+    memset(&a->unused, 0, sizeof a->unused);
+    int rc = skc_apply_begin(&a->take, skel, names, n_names, err, errcap);
+    if (rc == -2) {
+        char why[256];
+        snprintf(why, sizeof why, "%s", err);
+        snprintf(err, errcap, "%s: %s", path, why);
+    }
+    if (rc != 0)
+        return rc;
+    if (skc_stream_init(&st, &a->take, format, opts, names, n_names, rate_hz) != SKC_OK) {
+        snprintf(err, errcap, "format %s", format);
+        return -1;
+    }
+    if (skc_replay_feed(&st, path, meta, err, errcap) != 0)
+        return -1;
+    skc_cli_unused(&st, &a->unused);
+    return skc_apply_end(a, skel, path, err, errcap);
+}
+
+void skc_apply_counts(struct skc_calib *skel, const struct skc_calib *t)
+{
+    skel->frames = t->frames;
+    skel->first_time_s = t->first_time_s;
+    skel->last_time_s = t->last_time_s;
+    memcpy(skel->rejected, t->rejected, sizeof skel->rejected);
+    memcpy(skel->corrected, t->corrected, sizeof skel->corrected);
+    for (int i = 0; i < skel->n; i++) {
+        skel->sensor[i].samples = t->sensor[i].samples;
+        skel->sensor[i].rejected = t->sensor[i].rejected;
+        skel->sensor[i].corrected = t->sensor[i].corrected;
+    }
+}
+
+double skc_apply_rms(const struct skc_replay_out *o, int k)
+{
+    return o->j_frames[k] ? sqrt(o->j_sum2[k] / (double)o->j_frames[k]) : (double)NAN;
+}
+
+void skc_apply_fit_json(FILE *f, const void *ctx)
+{
+    const struct skc_apply_fit *x = ctx;
+    const struct skc_calib *c = x->skel;
+    const struct skc_replay_out *o = x->stats;
+    fputs("  \"fit\": [", f);
+    int first = 1;
+    for (int k = 0; k < c->n; k++) {
+        const struct skc_apply_joint *j = &x->a->j[k];
+        if (j->child < 0)
+            continue;
+        fputs(first ? "\n    {\"child\": " : ",\n    {\"child\": ", f);
+        first = 0;
+        skc_report_json_str(f, c->sensor[k].name);
+        fputs(", \"parent\": ", f);
+        skc_report_json_str(f, c->sensor[j->parent].name);
+        fprintf(f, ", \"frames\": %llu, \"rms_m\": %.10g, \"max_m\": %.10g, \"worst_time_s\": %.10g,\n"
+                   "     \"shift_child_m\": [%.10g, %.10g, %.10g], \"shift_parent_m\": [%.10g, %.10g, %.10g], "
+                   "\"tolerance_m\": %.10g, \"fits\": %s}",
+                (unsigned long long)o->j_frames[k], skc_apply_rms(o, k), o->j_max_m[k],
+                o->j_worst_s[k], j->dc[0], j->dc[1], j->dc[2], j->dl[0], j->dl[1], j->dl[2],
+                j->tol_m, j->fits ? "true" : "false");
+    }
+    fputs("],\n  \"moved\": [", f);
+    for (int m = 0; m < x->a->n_moved; m++) {
+        const struct skc_apply_moved *mv = &x->a->moved[m];
+        fputs(m ? ",\n    {\"sensor\": " : "\n    {\"sensor\": ", f);
+        skc_report_json_str(f, c->sensor[mv->sensor].name);
+        fprintf(f, ", \"shift_m\": %.10g, \"shift_sensor_m\": [%.10g, %.10g, %.10g], \"reestimated\": %s}",
+                mv->shift_m, mv->shift[0], mv->shift[1], mv->shift[2],
+                mv->reestimated ? "true" : "false");
+    }
+    fputs("],\n", f);
 }
 
 /* One side of joint k re-estimated with the other held: the rows of the

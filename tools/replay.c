@@ -95,21 +95,25 @@ static void on_frame(void *p, const struct skc_frame *f)
         skc_residual_frame(x->out->residuals, x->fit, f->time_s, x->pass->last,
                            x->pass->last_present))
         x->failed = 1;
-    if (!x->out->stats)
-        return;
-    struct skc_replay_out *o = x->out;
-    for (int i = 0; i < x->fit->n; i++) {
-        int q = x->fit->tree.parent[i];
-        if (q < 0 || x->fit->joint[i].type == SKC_JOINT_UNDETERMINED ||
-            !((x->pass->last_present >> i) & 1u) || !((x->pass->last_present >> q) & 1u))
+    if (x->out->stats)
+        skc_replay_stats_frame(x->out, x->fit, x->pass, f->time_s);
+}
+
+void skc_replay_stats_frame(struct skc_replay_out *o, const struct skc_calib *fit,
+                            const struct skc_calib *pass, double time_s)
+{
+    for (int i = 0; i < fit->n; i++) {
+        int q = fit->tree.parent[i];
+        if (q < 0 || fit->joint[i].type == SKC_JOINT_UNDETERMINED ||
+            !((pass->last_present >> i) & 1u) || !((pass->last_present >> q) & 1u))
             continue;
         double e[3];
-        double r = skc_joint_residual(&x->fit->joint[i], &x->pass->last[i], &x->pass->last[q], e);
+        double r = skc_joint_residual(&fit->joint[i], &pass->last[i], &pass->last[q], e);
         o->j_frames[i]++;
         o->j_sum2[i] += r * r;
         if (r > o->j_max_m[i]) {
             o->j_max_m[i] = r;
-            o->j_worst_s[i] = f->time_s;
+            o->j_worst_s[i] = time_s;
         }
     }
 }

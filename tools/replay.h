@@ -28,6 +28,13 @@ struct skc_replay_out {
     double j_worst_s[SKC_MAX_SENSORS]; /* time of that frame */
 };
 
+/* One frame into out's per-joint statistics: pass's poses (cal->last, the
+** frame just added) against fit's joints, at take time time_s. What
+** skc_replay does per frame with stats = 1; a live take does it as frames
+** arrive. */
+void skc_replay_stats_frame(struct skc_replay_out *o, const struct skc_calib *fit,
+                            const struct skc_calib *pass, double time_s);
+
 /* A raw capture's description, path.meta: 1 read into *m, 0 there is none
 ** (*m zeroed), -1 unreadable or malformed (one line in err). */
 int skc_replay_meta(const char *path, struct skc_capture_meta *m, char *err, size_t errcap);

@@ -258,51 +258,6 @@ static double mm(double m)
     return 1e3 * m;
 }
 
-static double rms_of(int k)
-{
-    return fit_stats.j_frames[k] ? sqrt(fit_stats.j_sum2[k] / (double)fit_stats.j_frames[k])
-                                 : (double)NAN;
-}
-
-static int joint_fits(int k)
-{
-    return apply.j[k].fits;
-}
-
-/* The report's members on the take against --skeleton. */
-static void fit_json(FILE *f, const void *ctx)
-{
-    const struct skc_calib *c = ctx;
-    fputs("  \"fit\": [", f);
-    int first = 1;
-    for (int k = 0; k < c->n; k++) {
-        const struct skc_apply_joint *j = &apply.j[k];
-        if (j->child < 0)
-            continue;
-        fputs(first ? "\n    {\"child\": " : ",\n    {\"child\": ", f);
-        first = 0;
-        skc_report_json_str(f, c->sensor[k].name);
-        fputs(", \"parent\": ", f);
-        skc_report_json_str(f, c->sensor[j->parent].name);
-        fprintf(f, ", \"frames\": %llu, \"rms_m\": %.10g, \"max_m\": %.10g, \"worst_time_s\": %.10g,\n"
-                   "     \"shift_child_m\": [%.10g, %.10g, %.10g], \"shift_parent_m\": [%.10g, %.10g, %.10g], "
-                   "\"tolerance_m\": %.10g, \"fits\": %s}",
-                (unsigned long long)fit_stats.j_frames[k], rms_of(k), fit_stats.j_max_m[k],
-                fit_stats.j_worst_s[k], j->dc[0], j->dc[1], j->dc[2], j->dl[0], j->dl[1], j->dl[2],
-                j->tol_m, joint_fits(k) ? "true" : "false");
-    }
-    fputs("],\n  \"moved\": [", f);
-    for (int m = 0; m < apply.n_moved; m++) {
-        const struct skc_apply_moved *mv = &apply.moved[m];
-        fputs(m ? ",\n    {\"sensor\": " : "\n    {\"sensor\": ", f);
-        skc_report_json_str(f, c->sensor[mv->sensor].name);
-        fprintf(f, ", \"shift_m\": %.10g, \"shift_sensor_m\": [%.10g, %.10g, %.10g], \"reestimated\": %s}",
-                mv->shift_m, mv->shift[0], mv->shift[1], mv->shift[2],
-                mv->reestimated ? "true" : "false");
-    }
-    fputs("],\n", f);
-}
-
 static void fit_table(FILE *f, const struct skc_calib *c)
 {
     fprintf(f, "\nfit of this take against the skeleton\n%-12s %-12s %8s %8s %9s %9s %9s %8s %s\n",
@@ -313,10 +268,10 @@ static void fit_table(FILE *f, const struct skc_calib *c)
         if (j->child < 0)
             continue;
         fprintf(f, "%-12s %-12s %8.2f %8.2f %9.3f %9.2f %9.2f %8.2f %s\n", c->sensor[k].name,
-                c->sensor[j->parent].name, mm(rms_of(k)), mm(fit_stats.j_max_m[k]),
+                c->sensor[j->parent].name, mm(skc_apply_rms(&fit_stats, k)), mm(fit_stats.j_max_m[k]),
                 fit_stats.j_worst_s[k], mm(sqrt(j->dc[0] * j->dc[0] + j->dc[1] * j->dc[1] + j->dc[2] * j->dc[2])),
                 mm(sqrt(j->dl[0] * j->dl[0] + j->dl[1] * j->dl[1] + j->dl[2] * j->dl[2])), mm(j->tol_m),
-                joint_fits(k) ? "yes" : "NO");
+                j->fits ? "yes" : "NO");
     }
 }
 
@@ -493,17 +448,8 @@ int main(int argc, char **argv)
         }
         skc_apply_check(&apply, &cal, reestimate);
         /* the report describes this take through the skeleton */
-        const struct skc_calib *t = &apply.take;
-        cal.frames = t->frames;
-        cal.first_time_s = t->first_time_s;
-        cal.last_time_s = t->last_time_s;
-        memcpy(cal.rejected, t->rejected, sizeof cal.rejected);
-        memcpy(cal.corrected, t->corrected, sizeof cal.corrected);
-        for (int i = 0; i < cal.n; i++) {
-            cal.sensor[i].samples = t->sensor[i].samples;
-            cal.sensor[i].rejected = t->sensor[i].rejected;
-            cal.sensor[i].corrected = t->sensor[i].corrected;
-        }
+        skc_apply_counts(&cal, &apply.take);
+        unused = apply.unused;
         for (int m = 0; m < apply.n_moved; m++) {
             const struct skc_apply_moved *mv = &apply.moved[m];
             fprintf(stderr,
@@ -676,7 +622,9 @@ outputs:
         FILE *out = skc_cli_out_open(&ro, "skelcal-solve", report);
         if (!out)
             return 1;
-        if (skc_report_json_extra(out, &cal, &meta, skeleton ? fit_json : NULL, &cal) != SKC_OK) {
+        const struct skc_apply_fit fit = {&apply, &fit_stats, &cal};
+        if (skc_report_json_extra(out, &cal, &meta, skeleton ? skc_apply_fit_json : NULL, &fit) !=
+            SKC_OK) {
             fprintf(stderr, "skelcal-solve: error writing %s\n", report);
             skc_cli_out_abort(&ro);
             return 1;
