@@ -30,6 +30,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "apply.h"
 #include "cli.h"
 #include "replay.h"
 #include "skelcal/calib.h"
@@ -39,6 +40,7 @@
 #include "skelcal/hierarchy.h"
 #include "skelcal/report.h"
 #include "skelcal/serial.h"
+#include "skelcal/skeleton.h"
 #include "skelcal/stream.h"
 
 static const char usage[] =
@@ -53,6 +55,10 @@ static const char usage[] =
     "  --sensors A,B,..     body names of birds / stations 1, 2, ... (default s1..)\n"
     "  --hierarchy FILE     the hierarchy, 'name parent' per line ('-' for the root)\n"
     "  --root NAME          infer the hierarchy, rooted at NAME (default: centre)\n"
+    "  --skeleton REPORT    no fitting: the take through the skeleton of an earlier\n"
+    "                       report (JSON v1); status lines say per joint how well it\n"
+    "                       still fits and name a sensor moved on the body; the\n"
+    "                       report, BVH and residuals are those of the take through it\n"
     "  --report OUT         write the report (JSON v1) there at the end\n"
     "  --capture OUT        record the raw byte stream (and OUT.meta) for offline\n"
     "                       re-processing with skelcal-solve; an existing OUT is\n"
@@ -82,7 +88,8 @@ static const char usage[] =
     "  --exit-on-hangup     a hang-up ends the take (replays); default: reconnect\n"
     "  -h, --help           this text\n"
     "\n"
-    "Exit status: 0 clean stop, 1 failure, 2 usage, 3 device unavailable.\n";
+    "Exit status: 0 clean stop, 1 failure, 2 usage or the take's sensors are not\n"
+    "the --skeleton's, 3 device unavailable.\n";
 
 static volatile sig_atomic_t stop_flag;
 
@@ -200,7 +207,7 @@ static void status_close(void)
 
 struct opts {
     const char *port, *tracker, *hierarchy, *root, *report, *capture, *status;
-    const char *bvh, *residuals, *plots, *checkpoint;
+    const char *bvh, *residuals, *plots, *checkpoint, *skeleton;
     const char *sensors;
     unsigned baud;
     double solve_interval, scale, rate, done_sigma, checkpoint_interval;
@@ -444,6 +451,133 @@ static void lose_port(const char *why)
 }
 
 /* After a solve the stream ran on the take's cadence (or the final one). */
+/* ---- a take through a skeleton (--skeleton) -------------------------------
+** No fitting: cal is the take on the skeleton's sensors and tree (as
+** skelcal-solve --skeleton sets it up), each frame's residuals against the
+** skeleton are counted as they come, each solve checks the take's centres
+** against the skeleton's, and the end writes what skelcal-solve --skeleton
+** writes of the capture. */
+static struct skc_calib skel;
+static struct skc_apply apply;
+static struct skc_replay_out live_fit;
+static int moved_run[SKC_MAX_SENSORS], moved_said[SKC_MAX_SENSORS];
+
+static int load_skeleton(const char *const *names, int n)
+{
+    static char text[1 << 20];
+    size_t len;
+    char err[4400];
+    if (skc_cli_slurp(d.o.skeleton, text, sizeof text, &len) != 0)
+        return 1;
+    if (skc_skeleton_parse(&skel, text, len, err, sizeof err) != SKC_OK) {
+        fprintf(stderr, "skelcald: --skeleton %s: %s\n", d.o.skeleton, err);
+        return 1;
+    }
+    int rc = skc_apply_begin(&cal, &skel, names, n, err, sizeof err);
+    if (rc != 0) {
+        fprintf(stderr, "skelcald: --skeleton %s: --sensors: %s\n", d.o.skeleton, err);
+        return rc == -2 ? 2 : 1;
+    }
+    return 0;
+}
+
+static void on_frame_fit(void *ctx, const struct skc_frame *f)
+{
+    static int foreign_said;
+    (void)ctx;
+    if (cal.n > skel.n && !foreign_said) {
+        foreign_said = 1;
+        event_simple("warning", "what", "a sensor not in the skeleton: the take will not be "
+                     "written through it", "sensor", cal.sensor[skel.n].name);
+    }
+    if (cal.last_present)
+        skc_replay_stats_frame(&live_fit, &skel, &cal, f->time_s);
+}
+
+static void say_moved(const struct skc_apply_moved *mv, const char *when)
+{
+    struct skc_line l;
+    skc_line_begin(&l, wall_s(), "sensor_moved");
+    skc_line_str(&l, "sensor", skel.sensor[mv->sensor].name);
+    skc_line_num(&l, "shift_mm", 1e3 * mv->shift_m, 1);
+    skc_line_vec(&l, "shift_sensor_mm", mv->shift, 1e3, 1);
+    skc_line_str(&l, "seen", when);
+    skc_line_str(&l, "advice", "skelcal-solve --skeleton --reestimate on the capture "
+                 "re-estimates its placement");
+    emit(NULL, skc_line_end(&l));
+}
+
+/* The take so far against the skeleton (cal solved: its pair terms folded).
+** A sensor is named once it is found moved in SKC_MOVED_PERSIST checks in a
+** row. */
+static void fit_check(void)
+{
+    apply.take = cal;
+    skc_apply_check(&apply, &skel, 0);
+    int now[SKC_MAX_SENSORS] = {0};
+    for (int m = 0; m < apply.n_moved; m++)
+        now[apply.moved[m].sensor] = 1;
+    for (int m = 0; m < apply.n_moved; m++) {
+        int s = apply.moved[m].sensor;
+        if (++moved_run[s] >= SKC_MOVED_PERSIST && !moved_said[s]) {
+            moved_said[s] = 1;
+            say_moved(&apply.moved[m], "persistently");
+        }
+    }
+    for (int s = 0; s < SKC_MAX_SENSORS; s++)
+        if (!now[s])
+            moved_run[s] = 0;
+}
+
+/* Per joint: how well the take so far fits the skeleton. */
+static void fit_lines(void)
+{
+    double t = wall_s();
+    for (int k = 0; k < skel.n; k++) {
+        const struct skc_apply_joint *j = &apply.j[k];
+        if (j->child < 0)
+            continue;
+        struct skc_line l;
+        skc_line_begin(&l, t, "joint_fit");
+        skc_line_str(&l, "joint", skel.sensor[k].name);
+        skc_line_str(&l, "parent", skel.sensor[j->parent].name);
+        skc_line_int(&l, "frames", (long long)live_fit.j_frames[k]);
+        skc_line_num(&l, "rms_mm", 1e3 * skc_apply_rms(&live_fit, k), 2);
+        skc_line_num(&l, "max_mm", 1e3 * live_fit.j_max_m[k], 2);
+        skc_line_num(&l, "worst_s", live_fit.j_worst_s[k], 3);
+        double dc = sqrt(j->dc[0] * j->dc[0] + j->dc[1] * j->dc[1] + j->dc[2] * j->dc[2]);
+        double dl = sqrt(j->dl[0] * j->dl[0] + j->dl[1] * j->dl[1] + j->dl[2] * j->dl[2]);
+        skc_line_num(&l, "shift_mm", 1e3 * fmax(dc, dl), 2);
+        skc_line_num(&l, "tol_mm", 1e3 * j->tol_m, 2);
+        skc_line_str(&l, "fits", j->fits ? "yes" : "no");
+        emit(NULL, skc_line_end(&l));
+    }
+}
+
+/* The end of the take: its final check, the moved sensors not yet named;
+** skel then describes the take through it (skc_apply_counts). 0, or -1 with
+** the take refused (exit code in *code). */
+static int fit_end(int *code)
+{
+    char err[4400];
+    apply.take = cal;
+    apply.n_moved = 0;
+    int rc = skc_apply_end(&apply, &skel, d.o.capture ? d.o.capture : d.o.port, err, sizeof err);
+    if (rc != 0) {
+        event_simple("warning", "what", "the take does not fit the skeleton", "why", err);
+        fprintf(stderr, "skelcald: --skeleton %s: %s\n", d.o.skeleton, err);
+        *code = rc == -2 ? 2 : 1;
+        return -1;
+    }
+    skc_apply_check(&apply, &skel, 0);
+    for (int m = 0; m < apply.n_moved; m++)
+        if (!moved_said[apply.moved[m].sensor])
+            say_moved(&apply.moved[m], "at_end");
+    skc_apply_counts(&skel, &apply.take);
+    skc_cli_unused(&stream, &apply.unused);
+    return 0;
+}
+
 static void on_solve(void *ctx, skc_status st)
 {
     (void)ctx;
@@ -451,7 +585,10 @@ static void on_solve(void *ctx, skc_status st)
         event_simple("warning", "what", "solve failed", NULL, NULL);
         return;
     }
-    skc_console_events(&d.watch, &cal, wall_s(), emit, NULL);
+    if (d.o.skeleton)
+        fit_check();
+    else
+        skc_console_events(&d.watch, &cal, wall_s(), emit, NULL);
 }
 
 static void solve_and_report(void)
@@ -480,7 +617,10 @@ static void summary(double now)
     double t = wall_s();
     skc_console_summary(&l, &cal, &cs, &d.watch, t);
     emit(NULL, skc_line_end(&l));
-    skc_console_joints(&d.watch, &cal, t, emit, NULL);
+    if (d.o.skeleton)
+        fit_lines();
+    else
+        skc_console_joints(&d.watch, &cal, t, emit, NULL);
     d.frames_at_summary = cal.frames;
     d.last_summary = now;
 }
@@ -534,18 +674,23 @@ static int write_report(void)
                                   {"started", d.started, 0}, {"duration_s", dur, 1},
                                   {"frames", frames, 1},
                                   {"resumed_from", d.resumed ? d.o.checkpoint : "-", 0}};
-    const struct skc_kv set[] = {{"hierarchy", d.o.hierarchy ? d.o.hierarchy : "inferred", 0},
+    const struct skc_kv set[] = {{"hierarchy", d.o.skeleton ? "skeleton"
+                                               : d.o.hierarchy ? d.o.hierarchy : "inferred", 0},
                                  {"root", d.o.root ? d.o.root : "centre", 0},
                                  {"sensors", d.o.sensors ? d.o.sensors : "s1..", 0},
-                                 {"solve_interval_s", every, 1}};
+                                 {"solve_interval_s", every, 1},
+                                 {"skeleton", d.o.skeleton, 0}};
     struct skc_unused unused;
     skc_cli_unused(&stream, &unused);
-    struct skc_report_meta meta = {prov, 8, set, 4, &unused, take_warning, n_take_warnings};
+    struct skc_report_meta meta = {prov, 8, set, d.o.skeleton ? 5 : 4, &unused, take_warning,
+                                   n_take_warnings};
     struct skc_cli_out o;
     FILE *f = skc_cli_out_open(&o, "skelcald", d.o.report);
     if (!f)
         return -1;
-    if (skc_report_json(f, &cal, &meta) != SKC_OK) {
+    const struct skc_apply_fit fit = {&apply, &live_fit, &skel};
+    if ((d.o.skeleton ? skc_report_json_extra(f, &skel, &meta, skc_apply_fit_json, &fit)
+                      : skc_report_json(f, &cal, &meta)) != SKC_OK) {
         fprintf(stderr, "skelcald: error writing %s\n", d.o.report);
         skc_cli_out_abort(&o);
         return -1;
@@ -716,7 +861,7 @@ static void load_checkpoint(void)
 ** before the watch armed (tools/replay.h), reported like live ones. */
 static int look_back(void)
 {
-    if (!d.o.capture || !cal.solved || cal.frames == 0 || d.o.no_slip)
+    if (!d.o.capture || !cal.solved || cal.frames == 0 || d.o.no_slip || d.o.skeleton)
         return 0;
     static struct skc_capture_meta m;
     char err[4400];
@@ -779,8 +924,8 @@ static int write_outputs(const char *argv0)
     struct skc_driver_opts dopt;
     skc_replay_opts(&m, &dopt);
     if (rc > 0)
-        rc = skc_replay(d.o.capture, &m, m.tracker, &dopt, names, n > 0 ? n : 0, m.rate_hz, &cal,
-                        &ro, err, sizeof err);
+        rc = skc_replay(d.o.capture, &m, m.tracker, &dopt, names, n > 0 ? n : 0, m.rate_hz,
+                        d.o.skeleton ? &skel : &cal, &ro, err, sizeof err);
     else
         rc = -1;
     if (rc == 0 && d.o.bvh && ro.bvh_frames == 0)
@@ -844,6 +989,7 @@ static int parse_args(int argc, char **argv, struct opts *o)
             skc_cli_opt(argc, argv, &i, "--tracker", &o->tracker) ||
             skc_cli_opt(argc, argv, &i, "--hierarchy", &o->hierarchy) ||
             skc_cli_opt(argc, argv, &i, "--root", &o->root) ||
+            skc_cli_opt(argc, argv, &i, "--skeleton", &o->skeleton) ||
             skc_cli_opt(argc, argv, &i, "--report", &o->report) ||
             skc_cli_opt(argc, argv, &i, "--capture", &o->capture) ||
             skc_cli_opt(argc, argv, &i, "--bvh", &o->bvh) ||
@@ -873,6 +1019,13 @@ static int parse_args(int argc, char **argv, struct opts *o)
                              o->tracker);
     if (o->hierarchy && o->root)
         return skc_cli_usage("skelcald", usage, "--hierarchy and --root exclude each other");
+    if (o->skeleton && (o->hierarchy || o->root))
+        return skc_cli_usage("skelcald", usage,
+                             "--skeleton brings its hierarchy: no --hierarchy or --root");
+    if (o->skeleton && o->checkpoint)
+        return skc_cli_usage("skelcald", usage,
+                             "--skeleton and --checkpoint exclude each other (a take through a "
+                             "skeleton is not resumed)");
     if ((o->bvh || o->residuals || o->plots) && !o->capture)
         return skc_cli_usage("skelcald", usage,
                              "--bvh, --residuals and --plots need --capture (the daemon keeps "
@@ -894,7 +1047,8 @@ static int parse_args(int argc, char **argv, struct opts *o)
         int plots_there = o->plots && stat(o->plots, &st) == 0; /* else made at the end */
         if (plots_there && !o->residuals)
             snprintf(res_default, sizeof res_default, "%s/residuals.csv", o->plots);
-        const struct skc_cli_path ins[] = {{"--hierarchy", o->hierarchy}, {"--port", o->port}};
+        const struct skc_cli_path ins[] = {{"--hierarchy", o->hierarchy}, {"--port", o->port},
+                                           {"--skeleton", o->skeleton}};
         const struct skc_cli_path outs[] = {
             {"--capture", o->capture},   {"--capture's .meta", o->capture ? meta : NULL},
             {"--report", o->report},     {"--bvh", o->bvh},
@@ -904,7 +1058,7 @@ static int parse_args(int argc, char **argv, struct opts *o)
             {"--status", o->status && strcmp(o->status, "-") && strncmp(o->status, "unix:", 5)
                              ? o->status : NULL}};
         if ((rc = skc_cli_check_out_dir("skelcald", "--plots", o->plots)) != 0 ||
-            (rc = skc_cli_check_paths("skelcald", ins, 2, outs, 8)) != 0)
+            (rc = skc_cli_check_paths("skelcald", ins, 3, outs, 8)) != 0)
             return rc;
     }
     double v;
@@ -994,8 +1148,17 @@ static void resume_capture(void)
 
 static int setup(void)
 {
+    static char names_buf[2048];
+    const char *names[SKC_MAX_SENSORS];
+    int n = skc_cli_sensor_names("skelcald", d.o.sensors, d.o.tracker, names_buf,
+                                 sizeof names_buf, names, SKC_MAX_SENSORS);
+    if (n < 0)
+        return 2;
     skc_calib_init(&cal, d.o.hierarchy ? SKC_HIER_GIVEN : SKC_HIER_INFER);
     cal.slip.enabled = !d.o.no_slip;
+    int rc = d.o.skeleton ? load_skeleton(names, n) : 0;
+    if (rc != 0)
+        return rc;
     if (d.o.hierarchy) {
         static char text[65536];
         size_t len;
@@ -1007,12 +1170,6 @@ static int setup(void)
             return 1;
         }
     }
-    static char names_buf[2048];
-    const char *names[SKC_MAX_SENSORS];
-    int n = skc_cli_sensor_names("skelcald", d.o.sensors, d.o.tracker, names_buf,
-                                 sizeof names_buf, names, SKC_MAX_SENSORS);
-    if (n < 0)
-        return 2;
     struct skc_driver_opts dopt = {0};
     dopt.scale_in = d.o.scale;
     dopt.hemisphere = d.o.hemisphere;
@@ -1038,6 +1195,8 @@ static int setup(void)
     }
     stream.solve_interval_s = d.o.solve_interval;
     stream.on_solve = on_solve;
+    if (d.o.skeleton)
+        stream.on_frame = on_frame_fit;
     load_checkpoint();
     if (d.resumed)
         skc_stream_resume(&stream);
@@ -1160,13 +1319,19 @@ int main(int argc, char **argv)
     skc_serial_close(&d.port);
     if (look_back() != 0)
         exit_code = exit_code ? exit_code : 1;
-    check_take();
-    if (write_report() != 0)
+    int fits = 1, fit_code = 0;
+    if (d.o.skeleton && cal.frames > 0 && fit_end(&fit_code) != 0) {
+        fits = 0; /* the take is not the skeleton's: nothing written through it */
+        exit_code = exit_code ? exit_code : fit_code;
+    }
+    if (!d.o.skeleton)
+        check_take();
+    if (fits && write_report() != 0)
         exit_code = exit_code ? exit_code : 1;
     if (cal.frames == 0 && (d.o.bvh || d.o.residuals || d.o.plots))
         fprintf(stderr, "skelcald: BVH, residual log and plots not written (no frames): the old "
                 "files left as they were\n");
-    else if (cal.solved && write_outputs(argv[0]) != 0)
+    else if (fits && cal.solved && write_outputs(argv[0]) != 0)
         exit_code = exit_code ? exit_code : 1;
     if (cal.frames == 0 && exit_code == 0)
         exit_code = 1;

@@ -400,6 +400,13 @@
 #define SKC_RETAPE_K 3.0
 #endif
 
+/* A live take through a skeleton (skelcald --skeleton) names a sensor moved
+** once it is found moved in this many solves in a row: the take's centres
+** settle over its first seconds, a transient misfit is not a re-taping. */
+#ifndef SKC_MOVED_PERSIST
+#define SKC_MOVED_PERSIST 3
+#endif
+
 #if SKC_MAX_SENSORS < 2 || SKC_MAX_SENSORS > 64
 #error "SKC_MAX_SENSORS must be between 2 and 64"
 #endif
