@@ -212,6 +212,11 @@ static int merge_take(struct skc_calib *cal, const char *path, const char *forma
     if (have && !same_tracker(path, m.tracker))
         return 2;
     const char *fmt = have && m.tracker[0] ? m.tracker : ends_with(path, ".csv") ? "csv" : format;
+    if (!strcmp(fmt, "checkpoint")) {
+        fprintf(stderr, "skelcal-solve: --merge: say --format for %s (csv, fob, fastrak, liberty): "
+                        "it has no .meta\n", path);
+        return 2;
+    }
     static char own_buf[1024];
     const char *own[SKC_MAX_SENSORS];
     if (have && m.sensors[0]) {

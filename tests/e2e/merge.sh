@@ -140,6 +140,9 @@ refused "other tracker settings" 'k1r.ckpt: tracker settings "tracker=fob scale_
 sed 's/^tracker=fob$/tracker=liberty/' "$tmp/k2.fob.meta" >"$tmp/k4.fob.meta"
 cp "$tmp/k2.fob" "$tmp/k4.fob"
 refused "another tracker" "k4.fob is of a liberty, .*k1.ckpt of a fob" "$tmp/k1.ckpt" "$tmp/k4.fob"
+# a raw capture without its .meta beside a checkpoint: its format must be said
+cp "$tmp/k2.fob" "$tmp/k5.bin"
+refused "a capture without .meta" "say --format for .*k5.bin" "$tmp/k1.ckpt" "$tmp/k5.bin"
 set +e
 "$BIN/skelcal-solve" --quiet "$tmp/k1.ckpt" 2>"$tmp/r.err"
 rc=$?
