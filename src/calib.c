@@ -233,10 +233,12 @@ skc_status skc_calib_set_root(struct skc_calib *c, int root)
 ** the hierarchy given, from the first solve that has it so; inferred, once
 ** the tree is complete and the joint has kept its parent for
 ** SKC_SLIP_STABLE_SOLVES solves (before, a joint may be no joint at all). */
-static uint64_t outliers(struct skc_calib *c, uint64_t ok, const struct skc_pose_track *before)
+static uint64_t outliers(struct skc_calib *c, uint64_t ok, const struct skc_pose_track *before,
+                         uint64_t *settled_out)
 {
     static const uint64_t one = 1;
     c->outlier.held_out = 0;
+    *settled_out = 0;
     if (!c->solved || !(c->mode == SKC_HIER_GIVEN || c->complete))
         return 0;
     uint64_t settled = 0;
@@ -244,6 +246,7 @@ static uint64_t outliers(struct skc_calib *c, uint64_t ok, const struct skc_pose
         if (c->tree.parent[i] >= 0 && skc_outlier_armed(&c->joint[i]) &&
             (c->mode == SKC_HIER_GIVEN || c->stable[i] >= SKC_SLIP_STABLE_SOLVES))
             settled |= one << i;
+    *settled_out = settled;
     uint64_t off = skc_outlier_frame(&c->outlier, c->n, c->tree.parent, c->joint, settled, ok,
                                      c->last);
     for (int i = 0; i < c->n; i++)
@@ -253,6 +256,103 @@ static uint64_t outliers(struct skc_calib *c, uint64_t ok, const struct skc_pose
             c->sensor[i].track = before[i];
         }
     return off;
+}
+
+/* Whether held frame h added pair (s, j) to the sums (as skc_calib_add_frame
+** adds: the given edges, or every pair; not a joint held out of it). */
+static int was_added(const struct skc_calib *c, const struct skc_outlier_held *h, int s, int j)
+{
+    static const uint64_t one = 1;
+    if (j == s || !(h->ok & one << j) || !(h->ok & one << s))
+        return 0;
+    if (c->mode == SKC_HIER_GIVEN && c->sensor[s].given_parent != j &&
+        c->sensor[j].given_parent != s)
+        return 0;
+    return !((h->held_out & one << s && h->parent[s] == j) ||
+             (h->held_out & one << j && h->parent[j] == s));
+}
+
+static void sub_pair(struct skc_calib *c, const struct skc_outlier_held *h, int s, int j)
+{
+    int lo = s < j ? s : j, hi = s < j ? j : s;
+    struct skc_pair x;
+    skc_pair_reset(&x);
+    skc_pair_add(&x, &h->pose[lo], &h->pose[hi]);
+    skc_pair_sub(&c->pair[skc_calib_pair_index(lo, hi)], &x);
+}
+
+/* The held frame h's samples of off are corrupted records: their
+** contributions come out of the pairs they went into, and they are counted as
+** refused; the joints of joints (not explained by them) come out of that
+** frame's sums as a joint held out at the time would have. */
+static void take_back(struct skc_calib *c, const struct skc_outlier_held *h, uint64_t off,
+                      uint64_t joints)
+{
+    static const uint64_t one = 1;
+    uint64_t gone = 0;
+    PAIRS_FOLD(c);
+    for (int k = 0; k < c->n; k++) {
+        int p = c->tree.parent[k];
+        if ((joints & one << k) && p >= 0 && was_added(c, h, k, p)) {
+            sub_pair(c, h, k, p);
+            c->outlier.late_joints++;
+        }
+    }
+    for (int s = 0; s < c->n; s++) {
+        if (!(off & one << s))
+            continue;
+        for (int j = 0; j < c->n; j++)
+            if (!(gone & one << j) && was_added(c, h, s, j))
+                sub_pair(c, h, s, j);
+        gone |= one << s;
+        c->sensor[s].rejected++;
+        c->rejected[SKC_POSE_OUTLIER]++;
+        c->outlier.late++;
+    }
+}
+
+/* Held frames whose sensors the settled joints can judge now are judged. */
+static void recheck_held(struct skc_calib *c, uint64_t settled)
+{
+    c->outlier.n_late = 0;
+    if (!settled)
+        return;
+    for (int k = 0; k < c->outlier.n_held;) {
+        uint64_t off, joints;
+        if (!skc_outlier_recheck(&c->outlier, k, c->n, c->tree.parent, c->joint, settled, &off,
+                                 &joints)) {
+            k++;
+            continue;
+        }
+        if (off | joints) {
+            int m = c->outlier.n_late;
+            take_back(c, &c->outlier.held[k], off, joints);
+            if (m < SKC_OUTLIER_HOLD) {
+                c->outlier.late_frame[m] = c->outlier.held[k].frame;
+                c->outlier.late_sensors[m] = off;
+                c->outlier.late_joint_mask[m] = joints;
+                c->outlier.n_late++;
+            }
+        }
+        skc_outlier_release(&c->outlier, k);
+    }
+}
+
+/* A frame just accumulated with samples its joints could not judge (not all
+** settled) is held, to be judged once they can (skelcal/outlier.h). Before the
+** first solve of an inferred tree no sensor has a joint yet: all are held. */
+static void hold(struct skc_calib *c, uint64_t ok, uint64_t settled,
+                 const struct skc_pose_track *before)
+{
+    int parent[SKC_MAX_SENSORS];
+    for (int i = 0; i < c->n; i++)
+        parent[i] = tree_parent(c, i);
+    uint64_t judge = ok & ~skc_outlier_judged(c->n, parent, settled, ok);
+    if (c->mode == SKC_HIER_GIVEN || c->solved)
+        judge &= skc_outlier_judged(c->n, parent, ~(uint64_t)0, ok);
+    if (judge)
+        skc_outlier_hold(&c->outlier, c->frames, c->n, parent, c->solved ? c->joint : NULL, ok,
+                         judge, c->outlier.held_out, c->last, before);
 }
 
 /* A sensor's first sample: t or -t? Its own track cannot tell (src/pose.c),
@@ -348,7 +448,9 @@ skc_status skc_calib_add_frame(struct skc_calib *c, const struct skc_frame *f)
         c->last[i] = pose;
         ok |= one << i;
     }
-    ok &= ~outliers(c, ok, before);
+    uint64_t settled;
+    ok &= ~outliers(c, ok, before, &settled);
+    recheck_held(c, settled);
     c->last_present = ok;
     if (!ok)
         return SKC_OK;
@@ -387,6 +489,7 @@ skc_status skc_calib_add_frame(struct skc_calib *c, const struct skc_frame *f)
 #endif
         }
     }
+    hold(c, ok, settled, before);
     watch_slips(c, ok, f->time_s);
     return SKC_OK;
 }

@@ -53,9 +53,10 @@ static int neighbours_agree(const int *parent, const struct skc_joint *joint,
     return fabs(sqrt(d) - sqrt(l)) <= tol;
 }
 
-uint64_t skc_outlier_frame(struct skc_outlier *o, int n, const int *parent,
-                           const struct skc_joint *joint, uint64_t settled, uint64_t ok,
-                           const struct skc_pose *pose)
+/* The sensors of ok whose samples the settled joints call corrupted
+** records (before the run rule); *judged_out the joints that judged. */
+static uint64_t suspects(int n, const int *parent, const struct skc_joint *joint, uint64_t settled,
+                         uint64_t ok, const struct skc_pose *pose, uint64_t *judged_out)
 {
     static const uint64_t one = 1;
     /* each judging joint (both sensors in the frame): fits, or is off by
@@ -95,12 +96,35 @@ uint64_t skc_outlier_frame(struct skc_outlier *o, int n, const int *parent,
                 if (m != k && (fits & one << m) && (m == nb || parent[m] == nb))
                     confirmed = 1;
         }
-        if (mine > 0 && all_off && any_far && confirmed) {
+        if (mine > 0 && all_off && any_far && confirmed)
+            off |= one << s;
+    }
+    *judged_out = judged;
+    return off;
+}
+
+uint64_t skc_outlier_frame(struct skc_outlier *o, int n, const int *parent,
+                           const struct skc_joint *joint, uint64_t settled, uint64_t ok,
+                           const struct skc_pose *pose)
+{
+    static const uint64_t one = 1;
+    uint64_t judged, sus = suspects(n, parent, joint, settled, ok, pose, &judged), off = 0;
+    for (int s = 0; s < n; s++) {
+        int mine = 0, fit = 0;
+        for (int k = 0; k < n; k++)
+            if ((judged & one << k) && (k == s || parent[k] == s)) {
+                double e[3];
+                mine = 1;
+                fit |= !skc_outlier_far(&joint[k],
+                                        skc_joint_residual(&joint[k], &pose[k], &pose[parent[k]], e),
+                                        SKC_OUTLIER_K_ALL);
+            }
+        if (sus & one << s) {
             if (o->run[s] < SKC_OUTLIER_RUN)
                 off |= one << s;
             if (o->run[s] < UINT32_MAX)
                 o->run[s]++;
-        } else if (mine > 0 && !all_off) {
+        } else if (mine && fit) {
             o->run[s] = 0;
         }
     }
@@ -124,4 +148,138 @@ uint64_t skc_outlier_frame(struct skc_outlier *o, int n, const int *parent,
         }
     }
     return off;
+}
+
+uint64_t skc_outlier_judged(int n, const int *parent, uint64_t settled, uint64_t ok)
+{
+    static const uint64_t one = 1;
+    uint64_t out = 0;
+    for (int s = 0; s < n; s++) {
+        int mine = 0, all = 1;
+        for (int k = 0; k < n; k++) {
+            int p = parent[k];
+            if (p < 0 || (k != s && p != s) || !(ok & one << k) || !(ok & one << p))
+                continue;
+            mine = 1;
+            all &= (settled & one << k) != 0;
+        }
+        if ((ok & one << s) && mine && all)
+            out |= one << s;
+    }
+    return out;
+}
+
+/* How bad sensor s's sample looks: the lowest ratio of its residual to its
+** joint's rms among its solved joints in the frame, or without one its
+** departure from its own track's constant-velocity course (before, may be
+** NULL: then -1, unknown). */
+static double sensor_score(int n, const int *parent, const struct skc_joint *joint, uint64_t ok,
+                           const struct skc_pose *pose, const struct skc_pose_track *before,
+                           int s)
+{
+    static const uint64_t one = 1;
+    double best = (double)INFINITY;
+    for (int k = 0; joint && k < n; k++) {
+        int p = parent[k];
+        if (p < 0 || (k != s && p != s) || !(ok & one << k) || !(ok & one << p) ||
+            joint[k].type == SKC_JOINT_UNDETERMINED || !isfinite(joint[k].rms_m))
+            continue;
+        double e[3], r = skc_joint_residual(&joint[k], &pose[k], &pose[p], e);
+        best = fmin(best, r / (joint[k].rms_m + SKC_OUTLIER_FLOOR_M));
+    }
+    if (isfinite(best))
+        return best;
+    if (!before || !before[s].have2)
+        return -1.0;
+    const struct skc_pose_track *tr = &before[s];
+    double pred[3], vel[9], Rp[9], d[9];
+    for (int a = 0; a < 3; a++)
+        pred[a] = 2.0 * tr->last_t[a] - tr->prev_t[a];
+    /* the rotation's course: last * (prev^T last), in the sensor's frame */
+    skc_mat3_tmul(tr->prev_R, tr->last_R, vel);
+    skc_mat3_mul(tr->last_R, vel, Rp);
+    skc_mat3_tmul(Rp, pose[s].R, d);
+    return (skc_v3_dist(pose[s].t, pred) + SKC_OUTLIER_LEVER_M * skc_rot_angle(d)) / SKC_SPIKE_M;
+}
+
+static double frame_score(int n, const int *parent, const struct skc_joint *joint, uint64_t ok,
+                          uint64_t judge, const struct skc_pose *pose,
+                          const struct skc_pose_track *before, double fallback)
+{
+    static const uint64_t one = 1;
+    double worst = -1.0;
+    for (int s = 0; s < n; s++)
+        if (judge & one << s)
+            worst = fmax(worst, sensor_score(n, parent, joint, ok, pose, before, s));
+    return worst < 0.0 ? fallback : worst;
+}
+
+void skc_outlier_hold(struct skc_outlier *o, uint64_t frame, int n, const int *parent,
+                      const struct skc_joint *joint, uint64_t ok, uint64_t judge,
+                      uint64_t held_out, const struct skc_pose *pose,
+                      const struct skc_pose_track *before)
+{
+    static const uint64_t one = 1;
+    double score = frame_score(n, parent, joint, ok, judge, pose, before, 0.0);
+    int k = o->n_held;
+    o->held_frames++;
+    if (k == SKC_OUTLIER_HOLD) {
+        /* full: the best-looking frame (by the fit as it is now) goes */
+        double best = (double)INFINITY;
+        for (int m = 0; m < o->n_held; m++) {
+            struct skc_outlier_held *h = &o->held[m];
+            h->score = frame_score(n, parent, joint, h->ok, h->judge, h->pose, NULL, h->score);
+            if (h->score < best) {
+                best = h->score;
+                k = m;
+            }
+        }
+        o->held_dropped++;
+        if (!(score > best))
+            return;
+    } else {
+        o->n_held++;
+    }
+    struct skc_outlier_held *h = &o->held[k];
+    h->frame = frame;
+    h->ok = ok;
+    h->judge = judge;
+    h->held_out = held_out;
+    h->score = score;
+    for (int i = 0; i < SKC_MAX_SENSORS; i++) {
+        h->parent[i] = (signed char)(i < n ? parent[i] : -1);
+        if (ok & one << i)
+            h->pose[i] = pose[i];
+    }
+}
+
+int skc_outlier_recheck(const struct skc_outlier *o, int k, int n, const int *parent,
+                        const struct skc_joint *joint, uint64_t settled, uint64_t *off,
+                        uint64_t *joints)
+{
+    static const uint64_t one = 1;
+    const struct skc_outlier_held *h = &o->held[k];
+    /* the sensors with a joint in the frame: only they can be judged */
+    uint64_t need = h->judge & skc_outlier_judged(n, parent, ~(uint64_t)0, h->ok);
+    *off = *joints = 0;
+    if (need & ~skc_outlier_judged(n, parent, settled, h->ok))
+        return 0;
+    uint64_t judged;
+    *off = need & suspects(n, parent, joint, settled, h->ok, h->pose, &judged);
+    /* as skc_outlier_frame: a joint far off that no refused sample explains */
+    for (int j = 0; j < n; j++) {
+        int p = parent[j];
+        double e[3];
+        if ((judged & one << j) && (need & (one << j | one << p)) &&
+            !(*off & (one << j | one << p)) &&
+            skc_outlier_far(&joint[j], skc_joint_residual(&joint[j], &h->pose[j], &h->pose[p], e),
+                            SKC_OUTLIER_K_JOINT))
+            *joints |= one << j;
+    }
+    return 1;
+}
+
+void skc_outlier_release(struct skc_outlier *o, int k)
+{
+    o->held[k] = o->held[--o->n_held];
 }

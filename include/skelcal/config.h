@@ -198,6 +198,20 @@
 #ifndef SKC_OUTLIER_RUN
 #define SKC_OUTLIER_RUN 3
 #endif
+/* Frames accumulated before their joints could judge them that are kept to
+** be judged once they can (skelcal/outlier.h): the worst-looking ones. Each
+** costs SKC_MAX_SENSORS poses (3 KiB at 32 sensors). The fault tests
+** (tests/unit/test_wire_faults.c, 1e-3 flips and drops) see up to ~10
+** corrupted records in the ~6 s before the joints settle. */
+#ifndef SKC_OUTLIER_HOLD
+#define SKC_OUTLIER_HOLD 24
+#endif
+/* Without a fit a held frame scores by how far a sample leaves its track's
+** constant-velocity course: position plus rotation (rad) at this lever arm,
+** in units of SKC_SPIKE_M (so about one for clean fob-preset noise). */
+#ifndef SKC_OUTLIER_LEVER_M
+#define SKC_OUTLIER_LEVER_M 0.3
+#endif
 
 /* ---- joint solve (src/joint.c, src/jacobi.c) ----------------------------- */
 

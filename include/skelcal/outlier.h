@@ -21,8 +21,17 @@
 ** the frame) keeps both samples but is held out of that joint's sums for
 ** this frame (held_out; also at most SKC_OUTLIER_RUN frames in a row).
 **
-** Nothing is judged before a joint is settled (the caller says which are):
-** in the first seconds only the per-sensor checks stand.
+** Nothing is judged before a joint is settled (the caller says which are),
+** but the first seconds are not left to the per-sensor checks alone: a frame
+** accumulated while some of its sensors could not be judged is held
+** (struct skc_outlier_held), its poses kept, and judged again once those
+** sensors' joints have settled; a sample the settled joints then call a
+** corrupted record is taken back out of the sums (the caller's: they are
+** sums, so a sample's contribution subtracts). The store holds the
+** SKC_OUTLIER_HOLD frames that look worst (skc_outlier_hold): by their
+** residuals against the fit so far (the lowest ratio to its rms among the
+** sensor's joints: a corrupted record is off at all of them), before any fit
+** by how far a sample leaves its own track's constant-velocity course.
 */
 #ifndef SKELCAL_OUTLIER_H
 #define SKELCAL_OUTLIER_H
@@ -33,11 +42,34 @@
 #include "skelcal/joint.h"
 #include "skelcal/pose.h"
 
+/* A frame accumulated before all its sensors could be judged. */
+struct skc_outlier_held {
+    uint64_t frame;                     /* the caller's frame count when held */
+    uint64_t ok;                        /* sensors accumulated in it */
+    uint64_t judge;                     /* of them, those still to be judged */
+    uint64_t held_out;                  /* joints held out of its sums */
+    double score;                       /* how bad it looked (see above) */
+    signed char parent[SKC_MAX_SENSORS];/* the tree when held (its held_out's) */
+    struct skc_pose pose[SKC_MAX_SENSORS];
+};
+
 struct skc_outlier {
     unsigned run[SKC_MAX_SENSORS];   /* outlying samples in a row, per sensor */
     unsigned j_run[SKC_MAX_SENSORS]; /* frames in a row joint k was held out */
     uint64_t held_out;               /* joint k (bit k) held out of this frame */
     uint64_t joint_frames;           /* frames held out of a joint, in all */
+    int n_held;                      /* held[0 .. n_held): frames to judge again */
+    struct skc_outlier_held held[SKC_OUTLIER_HOLD];
+    uint64_t held_frames;            /* frames ever held */
+    uint64_t held_dropped;           /* of them, pushed out by worse ones unjudged */
+    uint64_t late;                   /* samples of held frames refused later */
+    uint64_t late_joints;            /* joints of held frames taken out later */
+    /* the held frames judged in the caller's last frame that took anything
+    ** out: each one's frame number, the sensors refused, the joints held out */
+    int n_late;
+    uint64_t late_frame[SKC_OUTLIER_HOLD];
+    uint64_t late_sensors[SKC_OUTLIER_HOLD];
+    uint64_t late_joint_mask[SKC_OUTLIER_HOLD];
 };
 
 void skc_outlier_init(struct skc_outlier *o);
@@ -49,6 +81,33 @@ void skc_outlier_init(struct skc_outlier *o);
 uint64_t skc_outlier_frame(struct skc_outlier *o, int n, const int *parent,
                            const struct skc_joint *joint, uint64_t settled, uint64_t ok,
                            const struct skc_pose *pose);
+
+/* Which sensors of ok a frame judges with these settled joints: those with
+** at least one joint in the frame (both sensors in ok), all of them settled. */
+uint64_t skc_outlier_judged(int n, const int *parent, uint64_t settled, uint64_t ok);
+
+/* Hold a frame whose sensors judge (ok, not all judged) could not be judged:
+** frame its number, held_out and parent as it was accumulated with, pose[]
+** its poses, before[] their tracks before it (for the score without a fit:
+** joint NULL or no joint of a sensor solved). Kept if the store has room or
+** it scores worse than the best held frame, which it replaces. */
+void skc_outlier_hold(struct skc_outlier *o, uint64_t frame, int n, const int *parent,
+                      const struct skc_joint *joint, uint64_t ok, uint64_t judge,
+                      uint64_t held_out, const struct skc_pose *pose,
+                      const struct skc_pose_track *before);
+
+/* Judge held frame k again if every sensor it still has to judge can be
+** judged now (skc_outlier_judged; a sensor with no joint in the frame never
+** can and is let go): returns 1, *off the sensors whose samples are
+** corrupted records and *joints the joints (bit k: k and parent[k]) far
+** off that those do not explain, as skc_outlier_frame holds out (the caller
+** takes them out of its sums, then calls skc_outlier_release), else 0. */
+int skc_outlier_recheck(const struct skc_outlier *o, int k, int n, const int *parent,
+                        const struct skc_joint *joint, uint64_t settled, uint64_t *off,
+                        uint64_t *joints);
+
+/* Forget held frame k. */
+void skc_outlier_release(struct skc_outlier *o, int k);
 
 /* Whether joint j's fit is good enough to judge by: a centre known to
 ** SKC_OUTLIER_ARM_SIGMA_M from SKC_OUTLIER_ARM_FRAMES frames. */

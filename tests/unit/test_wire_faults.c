@@ -108,6 +108,11 @@ struct judge {
     int early;      /* the same where they could not (yet) */
     double worst_sigma;
 };
+/* Where they could not: the frame (the calibrator's count) and the joint,
+** and what the calibrator took back later, per frame. */
+#define MAXE 4096
+static struct { uint64_t frame; int joint; } early[MAXE];
+static uint64_t taken_back[MAXF + 1], joints_out[MAXF + 1];
 static struct judge J;
 static int judging;
 
@@ -140,6 +145,11 @@ static void on_frame(void *ctx, const struct skc_frame *f)
     (void)f;
     struct skc_calib *c = ctx;
 
+    for (int k = 0; judging && k < c->outlier.n_late; k++) {
+        assert_true(c->outlier.late_frame[k] <= MAXF);
+        taken_back[c->outlier.late_frame[k]] |= c->outlier.late_sensors[k];
+        joints_out[c->outlier.late_frame[k]] |= c->outlier.late_joint_mask[k];
+    }
     if (c->frames % 120 == 0)
         assert_int_equal(skc_calib_solve(c), SKC_OK);
     if (!judging)
@@ -178,7 +188,11 @@ static void on_frame(void *ctx, const struct skc_frame *f)
         double r = skc_joint_residual(&clean.joint[i], &c->last[i], &c->last[p], e);
         double sig = r / clean.joint[i].rms_m; /* sigma: the joint's own rms */
         if (!decidable(c, ok, i) || !decidable(c, ok, p)) {
-            J.early += sig > 5.0;
+            if (sig > 5.0) {
+                assert_true(J.early < MAXE);
+                early[J.early].frame = c->frames;
+                early[J.early++].joint = i;
+            }
             continue;
         }
         J.worst_sigma = fmax(J.worst_sigma, sig);
@@ -232,9 +246,23 @@ static void faults(const char *tracker, const struct skc_driver_opts *o, int n, 
             bad[m++] = b;
         }
         memset(&J, 0, sizeof J);
+        memset(taken_back, 0, sizeof taken_back);
+        memset(joints_out, 0, sizeof joints_out);
         judging = 1;
         run(&cal, tracker, o, bad, m);
         free(bad);
+        /* the early ones: one of the joint's two samples taken back since,
+        ** or the joint held out of that frame's sums */
+        int left = 0;
+        for (int k = 0; k < J.early; k++) {
+            int i = early[k].joint;
+            uint64_t both = (uint64_t)1 << i | (uint64_t)1 << parent[i];
+            if (!(taken_back[early[k].frame] & both) && !(joints_out[early[k].frame] >> i & 1u)) {
+                left++;
+                print_message("  left in: frame %llu joint %d\n",
+                              (unsigned long long)early[k].frame, i);
+            }
+        }
         double worst = 0.0;
         for (int i = 0; i < n; i++) {
             if (parent[i] < 0)
@@ -249,15 +277,20 @@ static void faults(const char *tracker, const struct skc_driver_opts *o, int n, 
         assert_int_equal(ds.bad_records, ps.bad_records + st.framer.disordered);
         print_message("%s seed %d: %d flips %d drops, %llu bad records, %llu disordered; "
                       "frames %llu of %zu, %d phantom; %d accepted samples altered, %d beyond "
-                      "5 sigma where the joints can tell (worst %.1f), %d where not; %llu "
-                      "outliers; joints within %.3f mm\n",
+                      "5 sigma where the joints can tell (worst %.1f), %d where not, %d of them "
+                      "left in; %llu outliers (%llu taken back); %llu held, %llu unjudged; "
+                      "joints within %.3f mm\n",
                       tracker, seed, flips, drops, (unsigned long long)ds.bad_records,
                       (unsigned long long)st.framer.disordered, (unsigned long long)cal.frames,
-                      n_sent, J.phantom, J.altered, J.far, J.worst_sigma, J.early,
-                      (unsigned long long)cal.rejected[SKC_POSE_OUTLIER], 1e3 * worst);
+                      n_sent, J.phantom, J.altered, J.far, J.worst_sigma, J.early, left,
+                      (unsigned long long)cal.rejected[SKC_POSE_OUTLIER],
+                      (unsigned long long)cal.outlier.late,
+                      (unsigned long long)cal.outlier.held_frames,
+                      (unsigned long long)cal.outlier.held_dropped, 1e3 * worst);
         assert_true(cal.frames <= n_sent);
         assert_int_equal(J.phantom, 0);
         assert_int_equal(J.far, 0);
+        assert_int_equal(left, 0);
         assert_true(worst < 5e-4);
     }
     free(wire);
