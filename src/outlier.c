@@ -60,8 +60,9 @@ static uint64_t suspects(int n, const int *parent, const struct skc_joint *joint
 {
     static const uint64_t one = 1;
     /* each judging joint (both sensors in the frame): fits, or is off by
-    ** SKC_OUTLIER_K_ALL (off), or even by SKC_OUTLIER_K (far) */
-    uint64_t judged = 0, fits = 0, far = 0;
+    ** SKC_OUTLIER_K_ALL (off); q its residual less the floor in rms */
+    uint64_t judged = 0, fits = 0;
+    double q[SKC_MAX_SENSORS];
     for (int k = 0; k < n; k++) {
         int p = parent[k];
         if (p < 0 || !(settled & one << k) || !(ok & one << k) || !(ok & one << p) ||
@@ -71,15 +72,17 @@ static uint64_t suspects(int n, const int *parent, const struct skc_joint *joint
         judged |= one << k;
         if (!skc_outlier_far(&joint[k], r, SKC_OUTLIER_K_ALL))
             fits |= one << k;
-        if (skc_outlier_far(&joint[k], r, SKC_OUTLIER_K))
-            far |= one << k;
+        q[k] = (r - SKC_OUTLIER_FLOOR_M) / joint[k].rms_m;
     }
-    /* sensor s is off when every judged joint of s is off, one far, and the
-    ** bodies across them are right: one sits on another joint of its own, or
-    ** two of them agree with each other (neighbours_agree) */
+    /* sensor s is off when every judged joint of s is off, far in all (the
+    ** root sum of squares of their q beyond SKC_OUTLIER_K: one joint beyond
+    ** it, or two each beyond SKC_OUTLIER_K_ALL and together), and the bodies
+    ** across them are right: one sits on another joint of its own, or two of
+    ** them agree with each other (neighbours_agree) */
     uint64_t off = 0;
     for (int s = 0; s < n; s++) {
-        int mine = 0, all_off = 1, confirmed = 0, any_far = 0, first = -1;
+        int mine = 0, all_off = 1, confirmed = 0, first = -1;
+        double qq = 0.0;
         for (int k = 0; k < n && all_off; k++) {
             if (!(judged & one << k) || (k != s && parent[k] != s))
                 continue;
@@ -89,14 +92,14 @@ static uint64_t suspects(int n, const int *parent, const struct skc_joint *joint
             else if (!confirmed)
                 confirmed = neighbours_agree(parent, joint, pose, s, first, k);
             all_off = !(fits & one << k);
-            any_far |= (far & one << k) != 0;
+            qq += q[k] > 0.0 ? q[k] * q[k] : 0.0;
             int nb = k == s ? parent[k] : k;
             /* nb's other judged joints: its own (nb, parent[nb]) and its children's */
             for (int m = 0; m < n && !confirmed; m++)
                 if (m != k && (fits & one << m) && (m == nb || parent[m] == nb))
                     confirmed = 1;
         }
-        if (mine > 0 && all_off && any_far && confirmed)
+        if (mine > 0 && all_off && qq > SKC_OUTLIER_K * SKC_OUTLIER_K && confirmed)
             off |= one << s;
     }
     *judged_out = judged;
@@ -169,48 +172,51 @@ uint64_t skc_outlier_judged(int n, const int *parent, uint64_t settled, uint64_t
     return out;
 }
 
-/* How bad sensor s's sample looks: the lowest ratio of its residual to its
-** joint's rms among its solved joints in the frame, or without one its
-** departure from its own track's constant-velocity course (before, may be
-** NULL: then -1, unknown). */
-static double sensor_score(int n, const int *parent, const struct skc_joint *joint, uint64_t ok,
-                           const struct skc_pose *pose, const struct skc_pose_track *before,
-                           int s)
+/* How far sensor s's sample leaves its own track's constant-velocity course
+** (before: its track before it; with one sample, standing still), in
+** SKC_SPIKE_M. A first sample has no course: it looks as bad as any. */
+static double course_score(const struct skc_pose *pose, const struct skc_pose_track *tr)
 {
-    static const uint64_t one = 1;
-    double best = (double)INFINITY;
-    for (int k = 0; joint && k < n; k++) {
-        int p = parent[k];
-        if (p < 0 || (k != s && p != s) || !(ok & one << k) || !(ok & one << p) ||
-            joint[k].type == SKC_JOINT_UNDETERMINED || !isfinite(joint[k].rms_m))
-            continue;
-        double e[3], r = skc_joint_residual(&joint[k], &pose[k], &pose[p], e);
-        best = fmin(best, r / (joint[k].rms_m + SKC_OUTLIER_FLOOR_M));
-    }
-    if (isfinite(best))
-        return best;
-    if (!before || !before[s].have2)
-        return -1.0;
-    const struct skc_pose_track *tr = &before[s];
+    if (!tr->have)
+        return (double)INFINITY;
     double pred[3], vel[9], Rp[9], d[9];
     for (int a = 0; a < 3; a++)
-        pred[a] = 2.0 * tr->last_t[a] - tr->prev_t[a];
-    /* the rotation's course: last * (prev^T last), in the sensor's frame */
-    skc_mat3_tmul(tr->prev_R, tr->last_R, vel);
-    skc_mat3_mul(tr->last_R, vel, Rp);
-    skc_mat3_tmul(Rp, pose[s].R, d);
-    return (skc_v3_dist(pose[s].t, pred) + SKC_OUTLIER_LEVER_M * skc_rot_angle(d)) / SKC_SPIKE_M;
+        pred[a] = tr->have2 ? 2.0 * tr->last_t[a] - tr->prev_t[a] : tr->last_t[a];
+    /* the rotation's course: last (prev^T last), turning in the sensor's frame */
+    if (tr->have2) {
+        skc_mat3_tmul(tr->prev_R, tr->last_R, vel);
+        skc_mat3_mul(tr->last_R, vel, Rp);
+    } else {
+        skc_mat3_copy(Rp, tr->last_R);
+    }
+    skc_mat3_tmul(Rp, pose->R, d);
+    return (skc_v3_dist(pose->t, pred) + SKC_OUTLIER_LEVER_M * skc_rot_angle(d)) / SKC_SPIKE_M;
 }
 
+/* How bad a frame looks for the sensors of judge: the worst ratio of a
+** residual to its joint's rms over their solved joints in the frame (a
+** corrupted record is far off at one joint at least); a sensor with none by
+** its course (before, may be NULL: then fallback). */
 static double frame_score(int n, const int *parent, const struct skc_joint *joint, uint64_t ok,
                           uint64_t judge, const struct skc_pose *pose,
                           const struct skc_pose_track *before, double fallback)
 {
     static const uint64_t one = 1;
     double worst = -1.0;
-    for (int s = 0; s < n; s++)
-        if (judge & one << s)
-            worst = fmax(worst, sensor_score(n, parent, joint, ok, pose, before, s));
+    uint64_t scored = 0;
+    for (int k = 0; joint && k < n; k++) {
+        int p = parent[k];
+        if (p < 0 || !((judge & one << k) || (judge & one << p)) || !(ok & one << k) ||
+            !(ok & one << p) || joint[k].type == SKC_JOINT_UNDETERMINED ||
+            !isfinite(joint[k].rms_m))
+            continue;
+        double e[3], r = skc_joint_residual(&joint[k], &pose[k], &pose[p], e);
+        worst = fmax(worst, r / (joint[k].rms_m + SKC_OUTLIER_FLOOR_M));
+        scored |= one << k | one << p;
+    }
+    for (int s = 0; before && s < n; s++)
+        if ((judge & one << s) && !(scored & one << s))
+            worst = fmax(worst, course_score(&pose[s], &before[s]));
     return worst < 0.0 ? fallback : worst;
 }
 
@@ -273,7 +279,7 @@ int skc_outlier_recheck(const struct skc_outlier *o, int k, int n, const int *pa
         if ((judged & one << j) && (need & (one << j | one << p)) &&
             !(*off & (one << j | one << p)) &&
             skc_outlier_far(&joint[j], skc_joint_residual(&joint[j], &h->pose[j], &h->pose[p], e),
-                            SKC_OUTLIER_K_JOINT))
+                            SKC_OUTLIER_K))
             *joints |= one << j;
     }
     return 1;
