@@ -161,15 +161,51 @@ static void test_corrupted_records_refused(void **state)
     }
 }
 
-/* Before the joints settle nothing is judged: a fault in the first second is
-** accumulated (the per-sensor checks are all that stand then). */
-static void test_nothing_judged_before_settled(void **state)
+/* Faults in the first seconds, before any joint has settled (the first one
+** before the first solve): accumulated at first, held, and taken back out of
+** the sums once the joints can judge them. The calibrator ends with the sums
+** of the take without them, to rounding (a contribution added, then
+** subtracted), every one refused on its own sensor. */
+static void test_early_faults_taken_back(void **state)
 {
     (void)state;
-    struct fault f = {60, 4, {0.015, 0.0, 0.0}, {0.0, 0.0, 0.0}};
-    run(&cal, 5, 1, &f, 1, 1);
-    assert_int_equal(cal.rejected[SKC_POSE_OUTLIER], 0);
-    assert_int_equal(cal.sensor[4].rejected, 0);
+    static const struct fault early[] = {
+        {60, 4, {0.05, 0.0, 0.0}, {0.0, 0.0, 0.0}},   {200, 10, {0.0, -0.06, 0.0}, {0.0, 0.0, 0.0}},
+        {333, 2, {0.0, 0.0, 0.07}, {0.0, 0.0, 0.0}},   {470, 13, {0.04, 0.04, 0.0}, {0.0, 0.0, 0.0}},
+        {555, 7, {-0.05, 0.0, 0.03}, {0.0, 0.0, 0.0}},
+    };
+    int nf = (int)(sizeof early / sizeof early[0]);
+    run(&cal, 5, 1, early, nf, 1);
+    run(&ref, 5, 1, early, nf, 0);
+    print_message("early: outliers %llu (taken back %llu), %llu frames held, %llu unjudged\n",
+                  (unsigned long long)cal.rejected[SKC_POSE_OUTLIER],
+                  (unsigned long long)cal.outlier.late,
+                  (unsigned long long)cal.outlier.held_frames,
+                  (unsigned long long)cal.outlier.held_dropped);
+    uint64_t other = 0;
+    for (int r = 0; r < SKC_POSE_REASONS; r++)
+        other += r == SKC_POSE_OUTLIER ? 0 : cal.rejected[r];
+    /* the gross ones may fall to the per-sensor checks first; the rest are
+    ** the joints', all of them after being held */
+    assert_int_equal(cal.rejected[SKC_POSE_OUTLIER] + other, (uint64_t)nf);
+    assert_true(cal.outlier.late >= 2);
+    assert_int_equal(cal.outlier.late, cal.rejected[SKC_POSE_OUTLIER]);
+    for (int i = 0; i < cal.n; i++) {
+        uint64_t want = 0;
+        for (int q = 0; q < nf; q++)
+            want += early[q].body == i;
+        assert_int_equal(cal.sensor[i].rejected, want);
+    }
+    int np = cal.n * (cal.n - 1) / 2;
+    for (int k = 0; k < np; k++) {
+        assert_int_equal(cal.pair[k].n, ref.pair[k].n);
+        for (int a = 0; a < 21; a++)
+            assert_near(cal.pair[k].A[a], ref.pair[k].A[a], 1e-9 * (1.0 + fabs(ref.pair[k].A[a])));
+        for (int a = 0; a < 6; a++)
+            assert_near(cal.pair[k].b[a], ref.pair[k].b[a], 1e-9 * (1.0 + fabs(ref.pair[k].b[a])));
+        assert_near(cal.pair[k].dd, ref.pair[k].dd, 1e-9 * (1.0 + fabs(ref.pair[k].dd)));
+    }
+    assert_int_equal(cal.slip.events, 0);
 }
 
 /* The rule itself on one frame of a chain 0 - 1 - 2 - 3: residual beyond
@@ -197,8 +233,9 @@ static void test_rule(void **state)
     }
     const uint64_t all = 15, judged = 14;
     assert_int_equal(skc_outlier_frame(&o, 4, parent, j, judged, all, p), 0);
-    /* the threshold: 5 * 2 mm + 1 mm = 11 mm */
-    double thr = SKC_OUTLIER_K * 0.002 + SKC_OUTLIER_FLOOR_M;
+    /* the threshold: body 1 moved by d is d off at both its joints, far in
+    ** all when sqrt(2) (d - floor) / rms > K: 4 / sqrt(2) * 2 mm + 1 mm */
+    double thr = SKC_OUTLIER_K / sqrt(2.0) * 0.002 + SKC_OUTLIER_FLOOR_M;
     p[1].t[1] = thr * 0.99;
     assert_int_equal(skc_outlier_frame(&o, 4, parent, j, judged, all, p), 0);
     p[1].t[1] = thr * 1.01;
@@ -239,7 +276,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_rule),
-        cmocka_unit_test(test_nothing_judged_before_settled),
+        cmocka_unit_test(test_early_faults_taken_back),
         cmocka_unit_test(test_corrupted_records_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
