@@ -172,10 +172,15 @@ uint64_t skc_outlier_judged(int n, const int *parent, uint64_t settled, uint64_t
     return out;
 }
 
-/* How far sensor s's sample leaves its own track's constant-velocity course
-** (before: its track before it; with one sample, standing still), in
-** SKC_SPIKE_M. A first sample has no course: it looks as bad as any. */
-static double course_score(const struct skc_pose *pose, const struct skc_pose_track *tr)
+/* How far a sample leaves its own track's constant-velocity course (tr: the
+** track before it; with one sample, standing still): in position and in
+** rotation (rad), each in the sensor's own rms of them so far (cs), which
+** this sample joins. Clean noise rarely passes 2.5 on any of 15 sensors; a
+** record moved by 3 cm does. A first sample, or one of the first
+** SKC_OUTLIER_COURSE_MIN, has no course to judge by: it looks as bad as any. */
+#define SKC_OUTLIER_COURSE_MIN 8
+static double course_score(const struct skc_pose *pose, const struct skc_pose_track *tr,
+                           struct skc_outlier_course *cs)
 {
     if (!tr->have)
         return (double)INFINITY;
@@ -190,7 +195,13 @@ static double course_score(const struct skc_pose *pose, const struct skc_pose_tr
         skc_mat3_copy(Rp, tr->last_R);
     }
     skc_mat3_tmul(Rp, pose->R, d);
-    return (skc_v3_dist(pose->t, pred) + SKC_OUTLIER_LEVER_M * skc_rot_angle(d)) / SKC_SPIKE_M;
+    double dt = skc_v3_dist(pose->t, pred), dr = skc_rot_angle(d);
+    cs->ss_t += dt * dt;
+    cs->ss_r += dr * dr;
+    if (++cs->n < SKC_OUTLIER_COURSE_MIN)
+        return (double)INFINITY;
+    double rt = sqrt(cs->ss_t / (double)cs->n), rr = sqrt(cs->ss_r / (double)cs->n);
+    return fmax(rt > 0.0 ? dt / rt : 0.0, rr > 0.0 ? dr / rr : 0.0);
 }
 
 /* How bad a frame looks for the sensors of judge: the worst ratio of a
@@ -199,7 +210,8 @@ static double course_score(const struct skc_pose *pose, const struct skc_pose_tr
 ** its course (before, may be NULL: then fallback). */
 static double frame_score(int n, const int *parent, const struct skc_joint *joint, uint64_t ok,
                           uint64_t judge, const struct skc_pose *pose,
-                          const struct skc_pose_track *before, double fallback)
+                          const struct skc_pose_track *before, struct skc_outlier_course *cs,
+                          double fallback)
 {
     static const uint64_t one = 1;
     double worst = -1.0;
@@ -216,7 +228,7 @@ static double frame_score(int n, const int *parent, const struct skc_joint *join
     }
     for (int s = 0; before && s < n; s++)
         if ((judge & one << s) && !(scored & one << s))
-            worst = fmax(worst, course_score(&pose[s], &before[s]));
+            worst = fmax(worst, course_score(&pose[s], &before[s], &cs[s]));
     return worst < 0.0 ? fallback : worst;
 }
 
@@ -226,7 +238,7 @@ void skc_outlier_hold(struct skc_outlier *o, uint64_t frame, int n, const int *p
                       const struct skc_pose_track *before)
 {
     static const uint64_t one = 1;
-    double score = frame_score(n, parent, joint, ok, judge, pose, before, 0.0);
+    double score = frame_score(n, parent, joint, ok, judge, pose, before, o->course, 0.0);
     int k = o->n_held;
     o->held_frames++;
     if (k == SKC_OUTLIER_HOLD) {
@@ -234,7 +246,8 @@ void skc_outlier_hold(struct skc_outlier *o, uint64_t frame, int n, const int *p
         double best = (double)INFINITY;
         for (int m = 0; m < o->n_held; m++) {
             struct skc_outlier_held *h = &o->held[m];
-            h->score = frame_score(n, parent, joint, h->ok, h->judge, h->pose, NULL, h->score);
+            h->score = frame_score(n, parent, joint, h->ok, h->judge, h->pose, NULL, NULL,
+                                   h->score);
             if (h->score < best) {
                 best = h->score;
                 k = m;

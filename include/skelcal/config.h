@@ -206,12 +206,6 @@
 #ifndef SKC_OUTLIER_HOLD
 #define SKC_OUTLIER_HOLD 24
 #endif
-/* Without a fit a held frame scores by how far a sample leaves its track's
-** constant-velocity course: position plus rotation (rad) at this lever arm,
-** in units of SKC_SPIKE_M (so about one for clean fob-preset noise). */
-#ifndef SKC_OUTLIER_LEVER_M
-#define SKC_OUTLIER_LEVER_M 0.3
-#endif
 
 /* ---- joint solve (src/joint.c, src/jacobi.c) ----------------------------- */
 

@@ -29,9 +29,9 @@
 ** corrupted record is taken back out of the sums (the caller's: they are
 ** sums, so a sample's contribution subtracts). The store holds the
 ** SKC_OUTLIER_HOLD frames that look worst (skc_outlier_hold): by their
-** residuals against the fit so far (the lowest ratio to its rms among the
-** sensor's joints: a corrupted record is off at all of them), before any fit
-** by how far a sample leaves its own track's constant-velocity course.
+** residuals against the fit so far (the worst ratio to its joint's rms),
+** before any fit by how far a sample leaves its own track's
+** constant-velocity course (in that sensor's own rms of it).
 */
 #ifndef SKELCAL_OUTLIER_H
 #define SKELCAL_OUTLIER_H
@@ -53,6 +53,13 @@ struct skc_outlier_held {
     struct skc_pose pose[SKC_MAX_SENSORS];
 };
 
+/* A sensor's departures from its own course (held frames' score without a
+** fit): sums of their squares, in position (m^2) and rotation (rad^2). */
+struct skc_outlier_course {
+    double ss_t, ss_r;
+    uint64_t n;
+};
+
 struct skc_outlier {
     unsigned run[SKC_MAX_SENSORS];   /* outlying samples in a row, per sensor */
     unsigned j_run[SKC_MAX_SENSORS]; /* frames in a row joint k was held out */
@@ -60,6 +67,7 @@ struct skc_outlier {
     uint64_t joint_frames;           /* frames held out of a joint, in all */
     int n_held;                      /* held[0 .. n_held): frames to judge again */
     struct skc_outlier_held held[SKC_OUTLIER_HOLD];
+    struct skc_outlier_course course[SKC_MAX_SENSORS];
     uint64_t held_frames;            /* frames ever held */
     uint64_t held_dropped;           /* of them, pushed out by worse ones unjudged */
     uint64_t late;                   /* samples of held frames refused later */
