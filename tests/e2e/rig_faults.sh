@@ -5,12 +5,11 @@
 # On a 12 s walk (fob preset; the transmitter at the centre of the walk, so
 # every sensor stays within 72 in): the daemon keeps running, counts no more
 # frames than were sent (no phantom frame), and every joint stays within
-# 0.5 mm of the clean run of the same take. Not yet for the Liberty: its
-# records are 63 bytes, so many more of them are hit, and with all the faults
-# together a grossly corrupted record gets through in the first seconds,
-# before the joints can judge (a joint 6 mm off with seed 7): its joints are
-# printed, not held to 0.5 mm (flips and drops alone are, in
-# tests/unit/test_wire_faults.c).
+# 0.5 mm of the clean run of the same take. The Liberty's records are 63
+# bytes, so many more of them are hit, and with all the faults together
+# grossly corrupted records get through in the first seconds, before the
+# joints can judge: the frames held then and judged once the joints settle
+# (skelcal/outlier.h) take them back out.
 set -eu
 . tests/e2e/lib.sh
 "$BIN/skelcal-sim" --model human --motion walk --frames 1440 --preset fob --seed 5 \
@@ -62,6 +61,6 @@ for tracker in fob fastrak liberty; do
                 print (d > $7 ? d : $7) }')
         done
     done
-    [ $tracker = liberty ] || within "$worst" 0 0.5 || fail "$tracker: a joint moved $worst mm under faults"
+    within "$worst" 0 0.5 || fail "$tracker: a joint moved $worst mm under faults"
     ok "$tracker: $(tail -n 1 "$tmp/rig.err" | sed 's/.*faults: //'); $frames of 1440 frames; joints within $worst mm"
 done
