@@ -352,7 +352,7 @@ static void hold(struct skc_calib *c, uint64_t ok, uint64_t settled,
         judge &= skc_outlier_judged(c->n, parent, ~(uint64_t)0, ok);
     if (judge)
         skc_outlier_hold(&c->outlier, c->frames, c->n, parent, c->solved ? c->joint : NULL, ok,
-                         judge, c->outlier.held_out, c->last, before);
+                         judge, c->outlier.held_out, c->last, before, c->last_time_s);
 }
 
 /* A sensor's first sample: t or -t? Its own track cannot tell (src/pose.c),

@@ -180,17 +180,25 @@ uint64_t skc_outlier_judged(int n, const int *parent, uint64_t settled, uint64_t
 ** SKC_OUTLIER_COURSE_MIN, has no course to judge by: it looks as bad as any. */
 #define SKC_OUTLIER_COURSE_MIN 8
 static double course_score(const struct skc_pose *pose, const struct skc_pose_track *tr,
-                           struct skc_outlier_course *cs)
+                           double time_s, struct skc_outlier_course *cs)
 {
     if (!tr->have)
         return (double)INFINITY;
-    double pred[3], vel[9], Rp[9], d[9];
+    /* how far on, in steps of the last two samples (one without times) */
+    double u = tr->have2 ? 1.0 : 0.0, dt0 = tr->last_time_s - tr->prev_time_s;
+    if (tr->have2 && isfinite(time_s) && isfinite(dt0) && dt0 > 0.0 &&
+        time_s - tr->last_time_s > 0.0)
+        u = (time_s - tr->last_time_s) / dt0;
+    double pred[3], v[3], inc[9], Rp[9], d[9];
     for (int a = 0; a < 3; a++)
-        pred[a] = tr->have2 ? 2.0 * tr->last_t[a] - tr->prev_t[a] : tr->last_t[a];
-    /* the rotation's course: last (prev^T last), turning in the sensor's frame */
+        pred[a] = tr->have2 ? tr->last_t[a] + u * (tr->last_t[a] - tr->prev_t[a]) : tr->last_t[a];
+    /* the rotation's course: last (prev^T last)^u, turning in the sensor's frame */
     if (tr->have2) {
-        skc_mat3_tmul(tr->prev_R, tr->last_R, vel);
-        skc_mat3_mul(tr->last_R, vel, Rp);
+        skc_mat3_tmul(tr->prev_R, tr->last_R, inc);
+        skc_matrix_to_rotvec(inc, v);
+        skc_v3_scale(v, v, u);
+        skc_rotvec_to_matrix(v, inc);
+        skc_mat3_mul(tr->last_R, inc, Rp);
     } else {
         skc_mat3_copy(Rp, tr->last_R);
     }
@@ -210,8 +218,8 @@ static double course_score(const struct skc_pose *pose, const struct skc_pose_tr
 ** its course (before, may be NULL: then fallback). */
 static double frame_score(int n, const int *parent, const struct skc_joint *joint, uint64_t ok,
                           uint64_t judge, const struct skc_pose *pose,
-                          const struct skc_pose_track *before, struct skc_outlier_course *cs,
-                          double fallback)
+                          const struct skc_pose_track *before, double time_s,
+                          struct skc_outlier_course *cs, double fallback)
 {
     static const uint64_t one = 1;
     double worst = -1.0;
@@ -228,17 +236,17 @@ static double frame_score(int n, const int *parent, const struct skc_joint *join
     }
     for (int s = 0; before && s < n; s++)
         if ((judge & one << s) && !(scored & one << s))
-            worst = fmax(worst, course_score(&pose[s], &before[s], &cs[s]));
+            worst = fmax(worst, course_score(&pose[s], &before[s], time_s, &cs[s]));
     return worst < 0.0 ? fallback : worst;
 }
 
 void skc_outlier_hold(struct skc_outlier *o, uint64_t frame, int n, const int *parent,
                       const struct skc_joint *joint, uint64_t ok, uint64_t judge,
                       uint64_t held_out, const struct skc_pose *pose,
-                      const struct skc_pose_track *before)
+                      const struct skc_pose_track *before, double time_s)
 {
     static const uint64_t one = 1;
-    double score = frame_score(n, parent, joint, ok, judge, pose, before, o->course, 0.0);
+    double score = frame_score(n, parent, joint, ok, judge, pose, before, time_s, o->course, 0.0);
     int k = o->n_held;
     o->held_frames++;
     if (k == SKC_OUTLIER_HOLD) {
@@ -246,8 +254,8 @@ void skc_outlier_hold(struct skc_outlier *o, uint64_t frame, int n, const int *p
         double best = (double)INFINITY;
         for (int m = 0; m < o->n_held; m++) {
             struct skc_outlier_held *h = &o->held[m];
-            h->score = frame_score(n, parent, joint, h->ok, h->judge, h->pose, NULL, NULL,
-                                   h->score);
+            h->score = frame_score(n, parent, joint, h->ok, h->judge, h->pose, NULL, (double)NAN,
+                                   NULL, h->score);
             if (h->score < best) {
                 best = h->score;
                 k = m;

@@ -96,13 +96,14 @@ uint64_t skc_outlier_judged(int n, const int *parent, uint64_t settled, uint64_t
 
 /* Hold a frame whose sensors judge (ok, not all judged) could not be judged:
 ** frame its number, held_out and parent as it was accumulated with, pose[]
-** its poses, before[] their tracks before it (for the score without a fit:
-** joint NULL or no joint of a sensor solved). Kept if the store has room or
-** it scores worse than the best held frame, which it replaces. */
+** its poses, before[] their tracks before it and time_s its time (NAN: none)
+** for the score without a fit (joint NULL, or no joint of a sensor solved).
+** Kept if the store has room or it scores worse than the best held frame,
+** which it replaces. */
 void skc_outlier_hold(struct skc_outlier *o, uint64_t frame, int n, const int *parent,
                       const struct skc_joint *joint, uint64_t ok, uint64_t judge,
                       uint64_t held_out, const struct skc_pose *pose,
-                      const struct skc_pose_track *before);
+                      const struct skc_pose_track *before, double time_s);
 
 /* Judge held frame k again if every sensor it still has to judge can be
 ** judged now (skc_outlier_judged; a sensor with no joint in the frame never
