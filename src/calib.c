@@ -311,31 +311,63 @@ static void take_back(struct skc_calib *c, const struct skc_outlier_held *h, uin
     }
 }
 
-/* Held frames whose sensors the settled joints can judge now are judged. */
+/* Held frames whose sensors the settled joints can judge now are judged.
+** The joints' rms still holds the corrupted records about to be taken back
+** (a 10 cm one in 700 frames adds 4 mm^2 to a joint's 25): after a frame's
+** take-back the rms of each joint is recomputed from the sums that are left,
+** at the same centres, and the frames judged clean are judged again with it
+** (up to three passes). */
 static void recheck_held(struct skc_calib *c, uint64_t settled)
 {
-    c->outlier.n_late = 0;
+    struct skc_outlier *o = &c->outlier;
+    o->n_late = 0;
     if (!settled)
         return;
-    for (int k = 0; k < c->outlier.n_held;) {
-        uint64_t off, joints;
-        if (!skc_outlier_recheck(&c->outlier, k, c->n, c->tree.parent, c->joint, settled, &off,
-                                 &joints)) {
-            k++;
-            continue;
-        }
-        if (off | joints) {
-            int m = c->outlier.n_late;
-            take_back(c, &c->outlier.held[k], off, joints);
-            if (m < SKC_OUTLIER_HOLD) {
-                c->outlier.late_frame[m] = c->outlier.held[k].frame;
-                c->outlier.late_sensors[m] = off;
-                c->outlier.late_joint_mask[m] = joints;
-                c->outlier.n_late++;
+    struct skc_joint jt[SKC_MAX_SENSORS];
+    memcpy(jt, c->joint, sizeof jt);
+    enum { WAIT, CLEAN, OUT } state[SKC_OUTLIER_HOLD];
+    for (int k = 0; k < o->n_held; k++)
+        state[k] = CLEAN;
+    for (int pass = 0; pass < 3; pass++) {
+        int took = 0;
+        for (int k = 0; k < o->n_held; k++) {
+            uint64_t off, joints;
+            if (state[k] != CLEAN)
+                continue;
+            if (!skc_outlier_recheck(o, k, c->n, c->tree.parent, jt, settled, &off, &joints)) {
+                state[k] = WAIT;
+                continue;
+            }
+            if (!(off | joints))
+                continue;
+            state[k] = OUT;
+            took = 1;
+            take_back(c, &o->held[k], off, joints);
+            if (o->n_late < SKC_OUTLIER_HOLD) {
+                o->late_frame[o->n_late] = o->held[k].frame;
+                o->late_sensors[o->n_late] = off;
+                o->late_joint_mask[o->n_late++] = joints;
             }
         }
-        skc_outlier_release(&c->outlier, k);
+        if (!took)
+            break;
+        for (int i = 0; i < c->n; i++) {
+            int p = c->tree.parent[i];
+            if (p < 0 || jt[i].type == SKC_JOINT_UNDETERMINED)
+                continue;
+            struct skc_pair pr;
+            double x[6];
+            skc_calib_joint_pair(c, i, p, &pr);
+            memcpy(x, jt[i].c, sizeof jt[i].c);
+            memcpy(x + 3, jt[i].l, sizeof jt[i].l);
+            if (pr.n > 0)
+                jt[i].rms_m = sqrt(skc_pair_sse(&pr, x) / (double)pr.n);
+        }
     }
+    /* from the end: a release moves the last frame into the freed slot */
+    for (int k = o->n_held - 1; k >= 0; k--)
+        if (state[k] != WAIT)
+            skc_outlier_release(o, k);
 }
 
 /* A frame just accumulated with samples its joints could not judge (not all
