@@ -165,12 +165,14 @@
 
 /* Once settled (src/calib.c), a joint calls a residual beyond k times its
 ** rms plus SKC_OUTLIER_FLOOR_M off. A sample off by SKC_OUTLIER_K_ALL on
-** every settled joint of its sensor and by SKC_OUTLIER_K on one, while a
-** neighbour fits another, is a corrupted record, refused ("outlier");
+** every settled joint of its sensor and by SKC_OUTLIER_K in all of them
+** (root sum of squares), while a neighbour fits another, is a corrupted
+** record, refused ("outlier");
 ** SKC_OUTLIER_RUN in a row are no longer refused (a slip: the slip
 ** detector's). For Gaussian noise the rms is sqrt(3) sigma per axis: 4 rms
-** is 6.9 sigma (a clean sample beyond it: 2e-10), 2 rms 3.5 sigma (7e-3):
-** a rotated record can move a joint near the sensor little. */
+** is 6.9 sigma (a clean sample beyond it: 2e-10), 2 rms 3.5 sigma (7e-3;
+** on two joints at once and 4 rms together, ~1e-8): a rotated record can
+** move a joint near the sensor little. */
 #ifndef SKC_OUTLIER_K
 #define SKC_OUTLIER_K 4.0
 #endif

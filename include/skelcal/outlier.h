@@ -9,8 +9,10 @@
 ** once, while its neighbours still sit on their other joints. So, once the
 ** joints are settled: a sample whose residual against the current fit is
 ** beyond SKC_OUTLIER_K_ALL times that joint's own rms (plus
-** SKC_OUTLIER_FLOOR_M) on every settled joint of its sensor, and beyond
-** SKC_OUTLIER_K times on one of them, while at least one neighbour across
+** SKC_OUTLIER_FLOOR_M) on every settled joint of its sensor, and far in all
+** (the root sum of squares over those joints of the residual less the
+** floor, in rms, beyond SKC_OUTLIER_K: one joint beyond it, or two beyond
+** K / sqrt 2 each), while at least one neighbour across
 ** those joints fits one of its own other settled joints, is a corrupted
 ** record. A slip is the same thing persisting: after SKC_OUTLIER_RUN such
 ** samples in a row the sensor's samples pass again (the slip detector's,
@@ -31,7 +33,9 @@
 ** SKC_OUTLIER_HOLD frames that look worst (skc_outlier_hold): by their
 ** residuals against the fit so far (the worst ratio to its joint's rms),
 ** before any fit by how far a sample leaves its own track's
-** constant-velocity course (in that sensor's own rms of it).
+** constant-velocity course (in that sensor's own rms of it). A held frame's
+** joint far off (SKC_OUTLIER_K) that no refused sample explains comes out
+** of that frame's sums too.
 */
 #ifndef SKELCAL_OUTLIER_H
 #define SKELCAL_OUTLIER_H
