@@ -272,12 +272,12 @@ static int was_added(const struct skc_calib *c, const struct skc_outlier_held *h
              (h->held_out & one << j && h->parent[j] == s));
 }
 
-static void sub_pair(struct skc_calib *c, const struct skc_outlier_held *h, int s, int j)
+static void sub_pair(struct skc_calib *c, const struct skc_pose *pose, int s, int j)
 {
     int lo = s < j ? s : j, hi = s < j ? j : s;
     struct skc_pair x;
     skc_pair_reset(&x);
-    skc_pair_add(&x, &h->pose[lo], &h->pose[hi]);
+    skc_pair_add(&x, &pose[lo], &pose[hi]);
     skc_pair_sub(&c->pair[skc_calib_pair_index(lo, hi)], &x);
 }
 
@@ -290,11 +290,13 @@ static void take_back(struct skc_calib *c, const struct skc_outlier_held *h, uin
 {
     static const uint64_t one = 1;
     uint64_t gone = 0;
+    struct skc_pose pose[SKC_MAX_SENSORS];
+    skc_outlier_held_poses(h, c->n, pose);
     PAIRS_FOLD(c);
     for (int k = 0; k < c->n; k++) {
         int p = c->tree.parent[k];
         if ((joints & one << k) && p >= 0 && was_added(c, h, k, p)) {
-            sub_pair(c, h, k, p);
+            sub_pair(c, pose, k, p);
             c->outlier.late_joints++;
         }
     }
@@ -303,7 +305,7 @@ static void take_back(struct skc_calib *c, const struct skc_outlier_held *h, uin
             continue;
         for (int j = 0; j < c->n; j++)
             if (!(gone & one << j) && was_added(c, h, s, j))
-                sub_pair(c, h, s, j);
+                sub_pair(c, pose, s, j);
         gone |= one << s;
         c->sensor[s].rejected++;
         c->rejected[SKC_POSE_OUTLIER]++;

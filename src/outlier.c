@@ -254,8 +254,10 @@ void skc_outlier_hold(struct skc_outlier *o, uint64_t frame, int n, const int *p
         double best = (double)INFINITY;
         for (int m = 0; m < o->n_held; m++) {
             struct skc_outlier_held *h = &o->held[m];
-            h->score = frame_score(n, parent, joint, h->ok, h->judge, h->pose, NULL, (double)NAN,
-                                   NULL, h->score);
+            struct skc_pose hp[SKC_MAX_SENSORS];
+            skc_outlier_held_poses(h, n, hp);
+            h->score = frame_score(n, parent, joint, h->ok, h->judge, hp, NULL, (double)NAN, NULL,
+                                   h->score);
             if (h->score < best) {
                 best = h->score;
                 k = m;
@@ -275,8 +277,14 @@ void skc_outlier_hold(struct skc_outlier *o, uint64_t frame, int n, const int *p
     h->score = score;
     for (int i = 0; i < SKC_MAX_SENSORS; i++) {
         h->parent[i] = (signed char)(i < n ? parent[i] : -1);
-        if (ok & one << i)
-            h->pose[i] = pose[i];
+        if (ok & one << i) {
+            double q[4];
+            skc_matrix_to_quat(pose[i].R, q);
+            for (int a = 0; a < 4; a++)
+                h->pose[i].q[a] = (float)q[a];
+            for (int a = 0; a < 3; a++)
+                h->pose[i].t[a] = (float)pose[i].t[a];
+        }
     }
 }
 
@@ -292,14 +300,16 @@ int skc_outlier_recheck(const struct skc_outlier *o, int k, int n, const int *pa
     if (need & ~skc_outlier_judged(n, parent, settled, h->ok))
         return 0;
     uint64_t judged;
-    *off = need & suspects(n, parent, joint, settled, h->ok, h->pose, &judged);
+    struct skc_pose hp[SKC_MAX_SENSORS];
+    skc_outlier_held_poses(h, n, hp);
+    *off = need & suspects(n, parent, joint, settled, h->ok, hp, &judged);
     /* as skc_outlier_frame: a joint far off that no refused sample explains */
     for (int j = 0; j < n; j++) {
         int p = parent[j];
         double e[3];
         if ((judged & one << j) && (need & (one << j | one << p)) &&
             !(*off & (one << j | one << p)) &&
-            skc_outlier_far(&joint[j], skc_joint_residual(&joint[j], &h->pose[j], &h->pose[p], e),
+            skc_outlier_far(&joint[j], skc_joint_residual(&joint[j], &hp[j], &hp[p], e),
                             SKC_OUTLIER_K))
             *joints |= one << j;
     }
@@ -309,4 +319,22 @@ int skc_outlier_recheck(const struct skc_outlier *o, int k, int n, const int *pa
 void skc_outlier_release(struct skc_outlier *o, int k)
 {
     o->held[k] = o->held[--o->n_held];
+}
+
+void skc_outlier_held_poses(const struct skc_outlier_held *h, int n, struct skc_pose *pose)
+{
+    for (int i = 0; i < n; i++) {
+        if (!(h->ok >> i & 1u))
+            continue;
+        double q[4], m = 0.0;
+        for (int a = 0; a < 4; a++) {
+            q[a] = (double)h->pose[i].q[a];
+            m += q[a] * q[a];
+        }
+        for (int a = 0; a < 4; a++)
+            q[a] /= sqrt(m);
+        skc_quat_to_matrix(q, pose[i].R);
+        for (int a = 0; a < 3; a++)
+            pose[i].t[a] = (double)h->pose[i].t[a];
+    }
 }

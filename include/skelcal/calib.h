@@ -6,7 +6,7 @@
 **
 ** Memory: the whole calibrator is this struct, sized at compile time by
 ** include/skelcal/config.h; the caller owns it (static or automatic storage;
-** sizeof is 222 KiB for 32 sensors, 89 KiB for 16 at the defaults, so prefer
+** sizeof is 246 KiB for 32 sensors, 102 KiB for 16 at the defaults, so prefer
 ** static). Nothing allocates.
 **
 **   static struct skc_calib cal;

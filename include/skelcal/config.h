@@ -202,9 +202,11 @@
 #endif
 /* Frames accumulated before their joints could judge them that are kept to
 ** be judged once they can (skelcal/outlier.h): the worst-looking ones. Each
-** costs SKC_MAX_SENSORS poses (3 KiB at 32 sensors). The fault tests
+** costs 28 bytes a sensor (a float pose) and 80 more, 1 KiB at 32 sensors:
+** 23 KiB of the calibrator at 32, 12 KiB at 16. The fault tests
 ** (tests/unit/test_wire_faults.c, 1e-3 flips and drops) see up to ~10
-** corrupted records in the ~6 s before the joints settle. */
+** corrupted records in the ~6 s before the joints settle; with 16 held
+** frames a few of them are pushed out unjudged, with 24 none over 10 seeds. */
 #ifndef SKC_OUTLIER_HOLD
 #define SKC_OUTLIER_HOLD 24
 #endif

@@ -46,6 +46,14 @@
 #include "skelcal/joint.h"
 #include "skelcal/pose.h"
 
+/* A held pose, small: a unit quaternion and a position, in float (its
+** contribution taken back from the sums is then the one added to within
+** float rounding, ~1e-7 of one frame's). */
+struct skc_outlier_pose {
+    float q[4];
+    float t[3];
+};
+
 /* A frame accumulated before all its sensors could be judged. */
 struct skc_outlier_held {
     uint64_t frame;                     /* the caller's frame count when held */
@@ -54,8 +62,11 @@ struct skc_outlier_held {
     uint64_t held_out;                  /* joints held out of its sums */
     double score;                       /* how bad it looked (see above) */
     signed char parent[SKC_MAX_SENSORS];/* the tree when held (its held_out's) */
-    struct skc_pose pose[SKC_MAX_SENSORS];
+    struct skc_outlier_pose pose[SKC_MAX_SENSORS];
 };
+
+/* Held frame h's poses (of h->ok) as poses again. */
+void skc_outlier_held_poses(const struct skc_outlier_held *h, int n, struct skc_pose *pose);
 
 /* A sensor's departures from its own course (held frames' score without a
 ** fit): sums of their squares, in position (m^2) and rotation (rad^2). */

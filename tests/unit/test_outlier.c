@@ -165,7 +165,8 @@ static void test_corrupted_records_refused(void **state)
 ** before the first solve): accumulated at first, held, and taken back out of
 ** the sums once the joints can judge them. The calibrator ends with the sums
 ** of the take without them, to rounding (a contribution added, then
-** subtracted), every one refused on its own sensor. */
+** subtracted from the held pose in float), every one refused on its own
+** sensor. */
 static void test_early_faults_taken_back(void **state)
 {
     (void)state;
@@ -196,14 +197,19 @@ static void test_early_faults_taken_back(void **state)
             want += early[q].body == i;
         assert_int_equal(cal.sensor[i].rejected, want);
     }
+    /* a held pose is kept in float: each contribution taken back is the one
+    ** added within ~1e-7 of its terms (rotations' entries, positions of a
+    ** few metres and their squares: up to ~10), where a sample left in would
+    ** leave a whole frame's (~0.01 to 10) */
+    double tol = 1e-6 * (double)cal.outlier.late;
     int np = cal.n * (cal.n - 1) / 2;
     for (int k = 0; k < np; k++) {
         assert_int_equal(cal.pair[k].n, ref.pair[k].n);
         for (int a = 0; a < 21; a++)
-            assert_near(cal.pair[k].A[a], ref.pair[k].A[a], 1e-9 * (1.0 + fabs(ref.pair[k].A[a])));
+            assert_near(cal.pair[k].A[a], ref.pair[k].A[a], tol);
         for (int a = 0; a < 6; a++)
-            assert_near(cal.pair[k].b[a], ref.pair[k].b[a], 1e-9 * (1.0 + fabs(ref.pair[k].b[a])));
-        assert_near(cal.pair[k].dd, ref.pair[k].dd, 1e-9 * (1.0 + fabs(ref.pair[k].dd)));
+            assert_near(cal.pair[k].b[a], ref.pair[k].b[a], tol);
+        assert_near(cal.pair[k].dd, ref.pair[k].dd, tol);
     }
     assert_int_equal(cal.slip.events, 0);
 }
