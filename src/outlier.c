@@ -178,7 +178,6 @@ uint64_t skc_outlier_judged(int n, const int *parent, uint64_t settled, uint64_t
 ** this sample joins. Clean noise rarely passes 2.5 on any of 15 sensors; a
 ** record moved by 3 cm does. A first sample, or one of the first
 ** SKC_OUTLIER_COURSE_MIN, has no course to judge by: it looks as bad as any. */
-#define SKC_OUTLIER_COURSE_MIN 8
 static double course_score(const struct skc_pose *pose, const struct skc_pose_track *tr,
                            double time_s, struct skc_outlier_course *cs)
 {

@@ -210,6 +210,11 @@
 #ifndef SKC_OUTLIER_HOLD
 #define SKC_OUTLIER_HOLD 24
 #endif
+/* Without a fit, a held frame scores by its samples' departures from their
+** tracks' courses, each in its sensor's rms of them: known from this many. */
+#ifndef SKC_OUTLIER_COURSE_MIN
+#define SKC_OUTLIER_COURSE_MIN 8
+#endif
 
 /* ---- joint solve (src/joint.c, src/jacobi.c) ----------------------------- */
 
