@@ -235,10 +235,12 @@ skc_status skc_calib_set_root(struct skc_calib *c, int root)
 ** the hierarchy given, from the first solve that has it so; inferred, once
 ** the tree is complete and the joint has kept its parent for
 ** SKC_SLIP_STABLE_SOLVES solves (before, a joint may be no joint at all). */
-static uint64_t outliers(struct skc_calib *c, uint64_t ok, const struct skc_pose_track *before)
+static uint64_t outliers(struct skc_calib *c, uint64_t ok, const struct skc_pose_track *before,
+                         uint64_t *settled_out)
 {
     static const uint64_t one = 1;
     c->outlier.held_out = 0;
+    *settled_out = 0;
     if (!c->solved || !(c->mode == SKC_HIER_GIVEN || c->complete))
         return 0;
     uint64_t settled = 0;
@@ -246,6 +248,7 @@ static uint64_t outliers(struct skc_calib *c, uint64_t ok, const struct skc_pose
         if (c->tree.parent[i] >= 0 && skc_outlier_armed(&c->joint[i]) &&
             (c->mode == SKC_HIER_GIVEN || c->stable[i] >= SKC_SLIP_STABLE_SOLVES))
             settled |= one << i;
+    *settled_out = settled;
     uint64_t off = skc_outlier_frame(&c->outlier, c->n, c->tree.parent, c->joint, settled, ok,
                                      c->last);
     for (int i = 0; i < c->n; i++)
@@ -255,6 +258,137 @@ static uint64_t outliers(struct skc_calib *c, uint64_t ok, const struct skc_pose
             c->sensor[i].track = before[i];
         }
     return off;
+}
+
+/* Whether held frame h added pair (s, j) to the sums (as skc_calib_add_frame
+** adds: the given edges, or every pair; not a joint held out of it). */
+static int was_added(const struct skc_calib *c, const struct skc_outlier_held *h, int s, int j)
+{
+    static const uint64_t one = 1;
+    if (j == s || !(h->ok & one << j) || !(h->ok & one << s))
+        return 0;
+    if (c->mode == SKC_HIER_GIVEN && c->sensor[s].given_parent != j &&
+        c->sensor[j].given_parent != s)
+        return 0;
+    return !((h->held_out & one << s && h->parent[s] == j) ||
+             (h->held_out & one << j && h->parent[j] == s));
+}
+
+static void sub_pair(struct skc_calib *c, const struct skc_pose *pose, int s, int j)
+{
+    int lo = s < j ? s : j, hi = s < j ? j : s;
+    struct skc_pair x;
+    skc_pair_reset(&x);
+    skc_pair_add(&x, &pose[lo], &pose[hi]);
+    skc_pair_sub(&c->pair[skc_calib_pair_index(lo, hi)], &x);
+}
+
+/* The held frame h's samples of off are corrupted records: their
+** contributions come out of the pairs they went into, and they are counted as
+** refused; the joints of joints (not explained by them) come out of that
+** frame's sums as a joint held out at the time would have. */
+static void take_back(struct skc_calib *c, const struct skc_outlier_held *h, uint64_t off,
+                      uint64_t joints)
+{
+    static const uint64_t one = 1;
+    uint64_t gone = 0;
+    struct skc_pose pose[SKC_MAX_SENSORS];
+    skc_outlier_held_poses(h, c->n, pose);
+    PAIRS_FOLD(c);
+    for (int k = 0; k < c->n; k++) {
+        int p = c->tree.parent[k];
+        if ((joints & one << k) && p >= 0 && was_added(c, h, k, p)) {
+            sub_pair(c, pose, k, p);
+            c->outlier.late_joints++;
+        }
+    }
+    for (int s = 0; s < c->n; s++) {
+        if (!(off & one << s))
+            continue;
+        for (int j = 0; j < c->n; j++)
+            if (!(gone & one << j) && was_added(c, h, s, j))
+                sub_pair(c, pose, s, j);
+        gone |= one << s;
+        c->sensor[s].rejected++;
+        c->rejected[SKC_POSE_OUTLIER]++;
+        c->outlier.late++;
+    }
+}
+
+/* Held frames whose sensors the settled joints can judge now are judged.
+** The joints' rms still holds the corrupted records about to be taken back
+** (a 10 cm one in 700 frames adds 4 mm^2 to a joint's 25): after a frame's
+** take-back the rms of each joint is recomputed from the sums that are left,
+** at the same centres, and the frames judged clean are judged again with it
+** (up to three passes). */
+static void recheck_held(struct skc_calib *c, uint64_t settled)
+{
+    struct skc_outlier *o = &c->outlier;
+    o->n_late = 0;
+    if (!settled)
+        return;
+    struct skc_joint jt[SKC_MAX_SENSORS];
+    memcpy(jt, c->joint, sizeof jt);
+    enum { WAIT, CLEAN, OUT } state[SKC_OUTLIER_HOLD];
+    for (int k = 0; k < o->n_held; k++)
+        state[k] = CLEAN;
+    for (int pass = 0; pass < 3; pass++) {
+        int took = 0;
+        for (int k = 0; k < o->n_held; k++) {
+            uint64_t off, joints;
+            if (state[k] != CLEAN)
+                continue;
+            if (!skc_outlier_recheck(o, k, c->n, c->tree.parent, jt, settled, &off, &joints)) {
+                state[k] = WAIT;
+                continue;
+            }
+            if (!(off | joints))
+                continue;
+            state[k] = OUT;
+            took = 1;
+            take_back(c, &o->held[k], off, joints);
+            if (o->n_late < SKC_OUTLIER_HOLD) {
+                o->late_frame[o->n_late] = o->held[k].frame;
+                o->late_sensors[o->n_late] = off;
+                o->late_joint_mask[o->n_late++] = joints;
+            }
+        }
+        if (!took)
+            break;
+        for (int i = 0; i < c->n; i++) {
+            int p = c->tree.parent[i];
+            if (p < 0 || jt[i].type == SKC_JOINT_UNDETERMINED)
+                continue;
+            struct skc_pair pr;
+            double x[6];
+            skc_calib_joint_pair(c, i, p, &pr);
+            memcpy(x, jt[i].c, sizeof jt[i].c);
+            memcpy(x + 3, jt[i].l, sizeof jt[i].l);
+            if (pr.n > 0)
+                jt[i].rms_m = sqrt(skc_pair_sse(&pr, x) / (double)pr.n);
+        }
+    }
+    /* from the end: a release moves the last frame into the freed slot */
+    for (int k = o->n_held - 1; k >= 0; k--)
+        if (state[k] != WAIT)
+            skc_outlier_release(o, k);
+}
+
+/* A frame just accumulated with samples its joints could not judge (not all
+** settled) is held, to be judged once they can (skelcal/outlier.h). Before the
+** first solve of an inferred tree no sensor has a joint yet: all are held. */
+static void hold(struct skc_calib *c, uint64_t ok, uint64_t settled,
+                 const struct skc_pose_track *before)
+{
+    int parent[SKC_MAX_SENSORS];
+    for (int i = 0; i < c->n; i++)
+        parent[i] = tree_parent(c, i);
+    uint64_t judge = ok & ~skc_outlier_judged(c->n, parent, settled, ok);
+    if (c->mode == SKC_HIER_GIVEN || c->solved)
+        judge &= skc_outlier_judged(c->n, parent, ~(uint64_t)0, ok);
+    if (judge)
+        skc_outlier_hold(&c->outlier, c->frames, c->n, parent, c->solved ? c->joint : NULL, ok,
+                         judge, c->outlier.held_out, c->last, before, c->last_time_s);
 }
 
 /* A sensor's first sample: t or -t? Its own track cannot tell (src/pose.c),
@@ -350,7 +484,9 @@ skc_status skc_calib_add_frame(struct skc_calib *c, const struct skc_frame *f)
         c->last[i] = pose;
         ok |= one << i;
     }
-    ok &= ~outliers(c, ok, before);
+    uint64_t settled;
+    ok &= ~outliers(c, ok, before, &settled);
+    recheck_held(c, settled);
     c->last_present = ok;
     if (!ok)
         return SKC_OK;
@@ -400,6 +536,7 @@ skc_status skc_calib_add_frame(struct skc_calib *c, const struct skc_frame *f)
     if (alone)
         PAIRS_FOLD(c);
 #endif
+    hold(c, ok, settled, before);
     watch_slips(c, ok, f->time_s);
     return SKC_OK;
 }

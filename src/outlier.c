@@ -53,14 +53,16 @@ static int neighbours_agree(const int *parent, const struct skc_joint *joint,
     return fabs(sqrt(d) - sqrt(l)) <= tol;
 }
 
-uint64_t skc_outlier_frame(struct skc_outlier *o, int n, const int *parent,
-                           const struct skc_joint *joint, uint64_t settled, uint64_t ok,
-                           const struct skc_pose *pose)
+/* The sensors of ok whose samples the settled joints call corrupted
+** records (before the run rule); *judged_out the joints that judged. */
+static uint64_t suspects(int n, const int *parent, const struct skc_joint *joint, uint64_t settled,
+                         uint64_t ok, const struct skc_pose *pose, uint64_t *judged_out)
 {
     static const uint64_t one = 1;
     /* each judging joint (both sensors in the frame): fits, or is off by
-    ** SKC_OUTLIER_K_ALL (off), or even by SKC_OUTLIER_K (far) */
-    uint64_t judged = 0, fits = 0, far = 0;
+    ** SKC_OUTLIER_K_ALL (off); q its residual less the floor in rms */
+    uint64_t judged = 0, fits = 0;
+    double q[SKC_MAX_SENSORS];
     for (int k = 0; k < n; k++) {
         int p = parent[k];
         if (p < 0 || !(settled & one << k) || !(ok & one << k) || !(ok & one << p) ||
@@ -70,15 +72,17 @@ uint64_t skc_outlier_frame(struct skc_outlier *o, int n, const int *parent,
         judged |= one << k;
         if (!skc_outlier_far(&joint[k], r, SKC_OUTLIER_K_ALL))
             fits |= one << k;
-        if (skc_outlier_far(&joint[k], r, SKC_OUTLIER_K))
-            far |= one << k;
+        q[k] = (r - SKC_OUTLIER_FLOOR_M) / joint[k].rms_m;
     }
-    /* sensor s is off when every judged joint of s is off, one far, and the
-    ** bodies across them are right: one sits on another joint of its own, or
-    ** two of them agree with each other (neighbours_agree) */
+    /* sensor s is off when every judged joint of s is off, far in all (the
+    ** root sum of squares of their q beyond SKC_OUTLIER_K: one joint beyond
+    ** it, or two each beyond SKC_OUTLIER_K_ALL and together), and the bodies
+    ** across them are right: one sits on another joint of its own, or two of
+    ** them agree with each other (neighbours_agree) */
     uint64_t off = 0;
     for (int s = 0; s < n; s++) {
-        int mine = 0, all_off = 1, confirmed = 0, any_far = 0, first = -1;
+        int mine = 0, all_off = 1, confirmed = 0, first = -1;
+        double qq = 0.0;
         for (int k = 0; k < n && all_off; k++) {
             if (!(judged & one << k) || (k != s && parent[k] != s))
                 continue;
@@ -88,19 +92,42 @@ uint64_t skc_outlier_frame(struct skc_outlier *o, int n, const int *parent,
             else if (!confirmed)
                 confirmed = neighbours_agree(parent, joint, pose, s, first, k);
             all_off = !(fits & one << k);
-            any_far |= (far & one << k) != 0;
+            qq += q[k] > 0.0 ? q[k] * q[k] : 0.0;
             int nb = k == s ? parent[k] : k;
             /* nb's other judged joints: its own (nb, parent[nb]) and its children's */
             for (int m = 0; m < n && !confirmed; m++)
                 if (m != k && (fits & one << m) && (m == nb || parent[m] == nb))
                     confirmed = 1;
         }
-        if (mine > 0 && all_off && any_far && confirmed) {
+        if (mine > 0 && all_off && qq > SKC_OUTLIER_K * SKC_OUTLIER_K && confirmed)
+            off |= one << s;
+    }
+    *judged_out = judged;
+    return off;
+}
+
+uint64_t skc_outlier_frame(struct skc_outlier *o, int n, const int *parent,
+                           const struct skc_joint *joint, uint64_t settled, uint64_t ok,
+                           const struct skc_pose *pose)
+{
+    static const uint64_t one = 1;
+    uint64_t judged, sus = suspects(n, parent, joint, settled, ok, pose, &judged), off = 0;
+    for (int s = 0; s < n; s++) {
+        int mine = 0, fit = 0;
+        for (int k = 0; k < n; k++)
+            if ((judged & one << k) && (k == s || parent[k] == s)) {
+                double e[3];
+                mine = 1;
+                fit |= !skc_outlier_far(&joint[k],
+                                        skc_joint_residual(&joint[k], &pose[k], &pose[parent[k]], e),
+                                        SKC_OUTLIER_K_ALL);
+            }
+        if (sus & one << s) {
             if (o->run[s] < SKC_OUTLIER_RUN)
                 off |= one << s;
             if (o->run[s] < UINT32_MAX)
                 o->run[s]++;
-        } else if (mine > 0 && !all_off) {
+        } else if (mine && fit) {
             o->run[s] = 0;
         }
     }
@@ -124,4 +151,189 @@ uint64_t skc_outlier_frame(struct skc_outlier *o, int n, const int *parent,
         }
     }
     return off;
+}
+
+uint64_t skc_outlier_judged(int n, const int *parent, uint64_t settled, uint64_t ok)
+{
+    static const uint64_t one = 1;
+    uint64_t out = 0;
+    for (int s = 0; s < n; s++) {
+        int mine = 0, all = 1;
+        for (int k = 0; k < n; k++) {
+            int p = parent[k];
+            if (p < 0 || (k != s && p != s) || !(ok & one << k) || !(ok & one << p))
+                continue;
+            mine = 1;
+            all &= (settled & one << k) != 0;
+        }
+        if ((ok & one << s) && mine && all)
+            out |= one << s;
+    }
+    return out;
+}
+
+/* How far a sample leaves its own track's constant-velocity course (tr: the
+** track before it; with one sample, standing still): in position and in
+** rotation (rad), each in the sensor's own rms of them so far (cs), which
+** this sample joins. Clean noise rarely passes 2.5 on any of 15 sensors; a
+** record moved by 3 cm does. A first sample, or one of the first
+** SKC_OUTLIER_COURSE_MIN, has no course to judge by: it looks as bad as any. */
+static double course_score(const struct skc_pose *pose, const struct skc_pose_track *tr,
+                           double time_s, struct skc_outlier_course *cs)
+{
+    if (!tr->have)
+        return (double)INFINITY;
+    /* how far on, in steps of the last two samples (one without times) */
+    double u = tr->have2 ? 1.0 : 0.0, dt0 = tr->last_time_s - tr->prev_time_s;
+    if (tr->have2 && isfinite(time_s) && isfinite(dt0) && dt0 > 0.0 &&
+        time_s - tr->last_time_s > 0.0)
+        u = (time_s - tr->last_time_s) / dt0;
+    double pred[3], v[3], inc[9], Rp[9], d[9];
+    for (int a = 0; a < 3; a++)
+        pred[a] = tr->have2 ? tr->last_t[a] + u * (tr->last_t[a] - tr->prev_t[a]) : tr->last_t[a];
+    /* the rotation's course: last (prev^T last)^u, turning in the sensor's frame */
+    if (tr->have2) {
+        skc_mat3_tmul(tr->prev_R, tr->last_R, inc);
+        skc_matrix_to_rotvec(inc, v);
+        skc_v3_scale(v, v, u);
+        skc_rotvec_to_matrix(v, inc);
+        skc_mat3_mul(tr->last_R, inc, Rp);
+    } else {
+        skc_mat3_copy(Rp, tr->last_R);
+    }
+    skc_mat3_tmul(Rp, pose->R, d);
+    double dt = skc_v3_dist(pose->t, pred), dr = skc_rot_angle(d);
+    cs->ss_t += dt * dt;
+    cs->ss_r += dr * dr;
+    if (++cs->n < SKC_OUTLIER_COURSE_MIN)
+        return (double)INFINITY;
+    double rt = sqrt(cs->ss_t / (double)cs->n), rr = sqrt(cs->ss_r / (double)cs->n);
+    return fmax(rt > 0.0 ? dt / rt : 0.0, rr > 0.0 ? dr / rr : 0.0);
+}
+
+/* How bad a frame looks for the sensors of judge: the worst ratio of a
+** residual to its joint's rms over their solved joints in the frame (a
+** corrupted record is far off at one joint at least); a sensor with none by
+** its course (before, may be NULL: then fallback). */
+static double frame_score(int n, const int *parent, const struct skc_joint *joint, uint64_t ok,
+                          uint64_t judge, const struct skc_pose *pose,
+                          const struct skc_pose_track *before, double time_s,
+                          struct skc_outlier_course *cs, double fallback)
+{
+    static const uint64_t one = 1;
+    double worst = -1.0;
+    uint64_t scored = 0;
+    for (int k = 0; joint && k < n; k++) {
+        int p = parent[k];
+        if (p < 0 || !((judge & one << k) || (judge & one << p)) || !(ok & one << k) ||
+            !(ok & one << p) || joint[k].type == SKC_JOINT_UNDETERMINED ||
+            !isfinite(joint[k].rms_m))
+            continue;
+        double e[3], r = skc_joint_residual(&joint[k], &pose[k], &pose[p], e);
+        worst = fmax(worst, r / (joint[k].rms_m + SKC_OUTLIER_FLOOR_M));
+        scored |= one << k | one << p;
+    }
+    for (int s = 0; before && s < n; s++)
+        if ((judge & one << s) && !(scored & one << s))
+            worst = fmax(worst, course_score(&pose[s], &before[s], time_s, &cs[s]));
+    return worst < 0.0 ? fallback : worst;
+}
+
+void skc_outlier_hold(struct skc_outlier *o, uint64_t frame, int n, const int *parent,
+                      const struct skc_joint *joint, uint64_t ok, uint64_t judge,
+                      uint64_t held_out, const struct skc_pose *pose,
+                      const struct skc_pose_track *before, double time_s)
+{
+    static const uint64_t one = 1;
+    double score = frame_score(n, parent, joint, ok, judge, pose, before, time_s, o->course, 0.0);
+    int k = o->n_held;
+    o->held_frames++;
+    if (k == SKC_OUTLIER_HOLD) {
+        /* full: the best-looking frame (by the fit as it is now) goes */
+        double best = (double)INFINITY;
+        for (int m = 0; m < o->n_held; m++) {
+            struct skc_outlier_held *h = &o->held[m];
+            struct skc_pose hp[SKC_MAX_SENSORS];
+            skc_outlier_held_poses(h, n, hp);
+            h->score = frame_score(n, parent, joint, h->ok, h->judge, hp, NULL, (double)NAN, NULL,
+                                   h->score);
+            if (h->score < best) {
+                best = h->score;
+                k = m;
+            }
+        }
+        o->held_dropped++;
+        if (!(score > best))
+            return;
+    } else {
+        o->n_held++;
+    }
+    struct skc_outlier_held *h = &o->held[k];
+    h->frame = frame;
+    h->ok = ok;
+    h->judge = judge;
+    h->held_out = held_out;
+    h->score = score;
+    for (int i = 0; i < SKC_MAX_SENSORS; i++) {
+        h->parent[i] = (signed char)(i < n ? parent[i] : -1);
+        if (ok & one << i) {
+            double q[4];
+            skc_matrix_to_quat(pose[i].R, q);
+            for (int a = 0; a < 4; a++)
+                h->pose[i].q[a] = (float)q[a];
+            for (int a = 0; a < 3; a++)
+                h->pose[i].t[a] = (float)pose[i].t[a];
+        }
+    }
+}
+
+int skc_outlier_recheck(const struct skc_outlier *o, int k, int n, const int *parent,
+                        const struct skc_joint *joint, uint64_t settled, uint64_t *off,
+                        uint64_t *joints)
+{
+    static const uint64_t one = 1;
+    const struct skc_outlier_held *h = &o->held[k];
+    /* the sensors with a joint in the frame: only they can be judged */
+    uint64_t need = h->judge & skc_outlier_judged(n, parent, ~(uint64_t)0, h->ok);
+    *off = *joints = 0;
+    if (need & ~skc_outlier_judged(n, parent, settled, h->ok))
+        return 0;
+    uint64_t judged;
+    struct skc_pose hp[SKC_MAX_SENSORS];
+    skc_outlier_held_poses(h, n, hp);
+    *off = need & suspects(n, parent, joint, settled, h->ok, hp, &judged);
+    /* as skc_outlier_frame: a joint far off that no refused sample explains */
+    for (int j = 0; j < n; j++) {
+        int p = parent[j];
+        double e[3];
+        if ((judged & one << j) && (need & (one << j | one << p)) &&
+            !(*off & (one << j | one << p)) &&
+            skc_outlier_far(&joint[j], skc_joint_residual(&joint[j], &hp[j], &hp[p], e),
+                            SKC_OUTLIER_K))
+            *joints |= one << j;
+    }
+    return 1;
+}
+
+void skc_outlier_release(struct skc_outlier *o, int k)
+{
+    o->held[k] = o->held[--o->n_held];
+}
+
+void skc_outlier_held_poses(const struct skc_outlier_held *h, int n, struct skc_pose *pose)
+{
+    for (int i = 0; i < n; i++) {
+        if (!(h->ok >> i & 1u))
+            continue;
+        double q[4], m = 0.0;
+        for (int a = 0; a < 4; a++) {
+            q[a] = (double)h->pose[i].q[a];
+            m += q[a] * q[a];
+        }
+        for (int a = 0; a < 4; a++)
+            q[a] /= sqrt(m);
+        skc_quat_to_matrix(q, pose[i].R);
+        for (int a = 0; a < 3; a++)
+            pose[i].t[a] = (double)h->pose[i].t[a];
+    }
 }

@@ -165,12 +165,14 @@
 
 /* Once settled (src/calib.c), a joint calls a residual beyond k times its
 ** rms plus SKC_OUTLIER_FLOOR_M off. A sample off by SKC_OUTLIER_K_ALL on
-** every settled joint of its sensor and by SKC_OUTLIER_K on one, while a
-** neighbour fits another, is a corrupted record, refused ("outlier");
+** every settled joint of its sensor and by SKC_OUTLIER_K in all of them
+** (root sum of squares), while a neighbour fits another, is a corrupted
+** record, refused ("outlier");
 ** SKC_OUTLIER_RUN in a row are no longer refused (a slip: the slip
 ** detector's). For Gaussian noise the rms is sqrt(3) sigma per axis: 4 rms
-** is 6.9 sigma (a clean sample beyond it: 2e-10), 2 rms 3.5 sigma (7e-3):
-** a rotated record can move a joint near the sensor little. */
+** is 6.9 sigma (a clean sample beyond it: 2e-10), 2 rms 3.5 sigma (7e-3;
+** on two joints at once and 4 rms together, ~1e-8): a rotated record can
+** move a joint near the sensor little. */
 #ifndef SKC_OUTLIER_K
 #define SKC_OUTLIER_K 4.0
 #endif
@@ -197,6 +199,21 @@
 #endif
 #ifndef SKC_OUTLIER_RUN
 #define SKC_OUTLIER_RUN 3
+#endif
+/* Frames accumulated before their joints could judge them that are kept to
+** be judged once they can (skelcal/outlier.h): the worst-looking ones. Each
+** costs 28 bytes a sensor (a float pose) and 80 more, 1 KiB at 32 sensors:
+** 23 KiB of the calibrator at 32, 12 KiB at 16. The fault tests
+** (tests/unit/test_wire_faults.c, 1e-3 flips and drops) see up to ~10
+** corrupted records in the ~6 s before the joints settle; with 16 held
+** frames a few of them are pushed out unjudged, with 24 none over 10 seeds. */
+#ifndef SKC_OUTLIER_HOLD
+#define SKC_OUTLIER_HOLD 24
+#endif
+/* Without a fit, a held frame scores by its samples' departures from their
+** tracks' courses, each in its sensor's rms of them: known from this many. */
+#ifndef SKC_OUTLIER_COURSE_MIN
+#define SKC_OUTLIER_COURSE_MIN 8
 #endif
 
 /* ---- joint solve (src/joint.c, src/jacobi.c) ----------------------------- */
