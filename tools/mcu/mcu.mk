@@ -39,11 +39,16 @@ MCU_CORE    = $(filter-out $(MCU_EXCLUDE),$(LIB_SRC))
 # (MCU_STACK_CCM: with it in SRAM the float blocks leave the 128 KiB 11 KiB
 # short). d32 is s32 on the double path, built only for the cycle
 # benchmark's comparison.
+# MCU_CAPS: what the chips' RAM cannot hold of the host's capacities (config.h):
+# the early-seconds store of held frames at 12 instead of 24 (a corrupted record
+# of the first seconds is then more likely to stay in: tools/mcu/README.md),
+# 4 slips a take kept instead of 16 (later ones are still reported live).
 MCU_SETS        = s32 s16 d32 newlib
-MCU_DEFS_s32    = --specs=picolibc.specs -DSKC_MAX_SENSORS=32 -DSKC_TREE_EVIDENCE=0 -DSKC_PAIR_FLOAT_BLOCK=1
-MCU_DEFS_s16    = --specs=picolibc.specs -DSKC_MAX_SENSORS=16 -DSKC_TREE_EVIDENCE=0 -DSKC_PAIR_FLOAT_BLOCK=1
-MCU_DEFS_d32    = --specs=picolibc.specs -DSKC_MAX_SENSORS=32 -DSKC_TREE_EVIDENCE=0 -DSKC_PAIR_FLOAT_BLOCK=0
-MCU_DEFS_newlib = --specs=nano.specs -DSKC_MAX_SENSORS=32 -DSKC_TREE_EVIDENCE=0 -DSKC_PAIR_FLOAT_BLOCK=1
+MCU_CAPS        = -DSKC_TREE_EVIDENCE=0 -DSKC_OUTLIER_HOLD=12 -DSKC_MAX_SLIPS=4
+MCU_DEFS_s32    = --specs=picolibc.specs -DSKC_MAX_SENSORS=32 $(MCU_CAPS) -DSKC_PAIR_FLOAT_BLOCK=1
+MCU_DEFS_s16    = --specs=picolibc.specs -DSKC_MAX_SENSORS=16 $(MCU_CAPS) -DSKC_PAIR_FLOAT_BLOCK=1
+MCU_DEFS_d32    = --specs=picolibc.specs -DSKC_MAX_SENSORS=32 $(MCU_CAPS) -DSKC_PAIR_FLOAT_BLOCK=0
+MCU_DEFS_newlib = --specs=nano.specs -DSKC_MAX_SENSORS=32 $(MCU_CAPS) -DSKC_PAIR_FLOAT_BLOCK=1
 
 # Every allocator entry of picolibc and newlib, wrapped onto __wrap_<name>,
 # which nothing defines: one reference anywhere in an image fails its link.
