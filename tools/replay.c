@@ -642,14 +642,21 @@ static void lb_search(int lo, int hi, double min_side, struct lb_cand *found, in
             report = 0;
     }
     /* a slip the live watch found is already split there: only its sides
-    ** are looked at again */
+    ** are looked at again; and a joint it (or a slip found here) cut has no
+    ** one fit over the take (its residuals step with posture about either
+    ** placement), so a step that comes back there is not taken for a
+    ** transient */
     for (int e = 0; e < lb.fit->slip.n_events; e++) {
         const struct skc_slip_event *ev = &lb.fit->slip.ev[e];
         for (int k = 0; k < ev->n_joints; k++)
             for (int m = 0; m < c->n_joints; m++)
-                if (ev->joint[k] == c->joints[m] && fabs(ev->time_s - lb.t0[at]) < LB_MIN_SIDE_S)
+                if (ev->joint[k] == c->joints[m] &&
+                    (fabs(ev->time_s - lb.t0[at]) < LB_MIN_SIDE_S || c->end >= 0))
                     report = 0;
     }
+    for (int f = 0; f < *n_found; f++)
+        if (c->end >= 0 && found[f].end < 0 && lb_share(c, &found[f]))
+            report = 0;
     if (report)
         found[(*n_found)++] = *c;
     lb_search(lo, at, min_side, found, n_found);
