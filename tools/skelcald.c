@@ -231,6 +231,13 @@ static int start_tracker(char *why, size_t cap)
 {
     uint8_t reply[512];
     size_t reply_len = 0;
+    /* each attempt talks from the first step with nothing learned: a parser
+    ** left by a failed attempt (its error, the step it stopped at, a layout
+    ** read from a late reply) would fail every retry or resume midway */
+    if (skc_parser_init(&stream.parser, d.o.tracker, &stream.opts) != SKC_OK) {
+        snprintf(why, cap, "unknown tracker %s", d.o.tracker);
+        return -1;
+    }
     for (int step = 0; step < 256 && !stop_flag; step++) {
         struct skc_cmd cmd;
         memset(&cmd, 0, sizeof cmd);
