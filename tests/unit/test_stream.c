@@ -135,6 +135,95 @@ static void test_clock_and_cadence_by_every_route(void **state)
     check(first);
 }
 
+/* One take, one answer across a hang-up at any byte: the daemon feeds what
+** it reads as it comes and restarts the parser where the line dropped; the
+** replay of its capture feeds the same bytes in other pieces and restarts at
+** the byte the .meta marks. A record cut by the hang-up (its head before the
+** mark, its tail or nothing after) must give the same frames, the same
+** counts of bad records and skipped bytes, and the same clock either way. */
+struct seen {
+    int n;
+    double t[N + 8], x[N + 8];
+    uint64_t present[N + 8];
+};
+static struct seen live, replay;
+
+static void on_frame_seen(void *ctx, const struct skc_frame *f)
+{
+    struct seen *v = ctx;
+    if (v->n < N + 8) {
+        v->t[v->n] = f->time_s;
+        v->present[v->n] = f->present;
+        v->x[v->n] = 0.0;
+        for (int i = 0; i < SENSORS; i++)
+            if (f->present >> i & 1u)
+                v->x[v->n] += f->sample[i].t_m[0] + 3.0 * f->sample[i].t_m[1];
+    }
+    v->n++;
+}
+
+static void feed_pieces(const uint8_t *b, size_t len, uint64_t *rng)
+{
+    for (size_t at = 0; at < len;) {
+        size_t n = 1 + (size_t)(synth_uniform(rng) * 29.0);
+        if (n > len - at)
+            n = len - at;
+        skc_stream_feed(&st, b + at, n, 1e3 * synth_uniform(rng));
+        at += n;
+    }
+}
+
+static void hang_up_at(size_t len, size_t cut, struct seen *v, uint64_t *rng,
+                       struct skc_driver_stats *ds)
+{
+    start();
+    st.solve_interval_s = 0.0; /* the frames are the point here, not the fits */
+    st.on_frame = on_frame_seen;
+    st.ctx = v;
+    v->n = 0;
+    if (rng)
+        feed_pieces(bytes, cut, rng);
+    else
+        skc_stream_feed(&st, bytes, cut, NAN);
+    assert_int_equal(skc_stream_restart(&st, rng ? 5.0 : (double)NAN), SKC_OK);
+    if (rng)
+        feed_pieces(bytes + cut, len - cut, rng);
+    else
+        skc_stream_feed(&st, bytes + cut, len - cut, NAN);
+    skc_stream_finish(&st, NAN);
+    skc_stream_stats(&st, ds);
+}
+
+static void test_hang_up_at_every_byte(void **state)
+{
+    (void)state;
+    size_t len = encode_take();
+    uint64_t rng = 7;
+    int cuts = 0, short_frames = 0;
+    /* every byte of three frames around 3 s, then every 37th to the end */
+    for (size_t cut = frame_end[299]; cut <= len; cut += cut < frame_end[302] ? 1 : 37) {
+        struct skc_driver_stats a, b;
+        hang_up_at(len, cut, &live, &rng, &a);
+        hang_up_at(len, cut, &replay, NULL, &b);
+        assert_int_equal(live.n, replay.n);
+        assert_true(live.n >= N - 1 && live.n <= N + 1);
+        for (int k = 0; k < live.n && k < N + 8; k++) {
+            assert_true(live.t[k] == replay.t[k]);
+            assert_true(live.present[k] == replay.present[k]);
+            assert_true(live.x[k] == replay.x[k]);
+        }
+        assert_int_equal(a.bytes, b.bytes);
+        assert_int_equal(a.bytes, len);
+        assert_int_equal(a.records, b.records);
+        assert_int_equal(a.bad_records, b.bad_records);
+        assert_int_equal(a.skipped, b.skipped);
+        short_frames += live.n != N;
+        cuts++;
+    }
+    print_message("%d hang-ups, %d of them cut a frame's records\n", cuts, short_frames);
+    assert_true(short_frames > 0);
+}
+
 /* A Liberty's own timestamp (ms) is the take's clock across a reconnect:
 ** the host starts it again without zeroing it, the frames after the gap
 ** keep their times (those sampled meanwhile lost, their time not), and
@@ -227,6 +316,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_liberty_clock_across_reconnect),
         cmocka_unit_test(test_clock_and_cadence_by_every_route),
+        cmocka_unit_test(test_hang_up_at_every_byte),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
