@@ -199,6 +199,7 @@ struct daemon {
     char started[32];
     struct skc_capture_meta meta; /* the capture's .meta as written */
     uint64_t capture_bytes;       /* bytes in the capture file */
+    int rate_known;               /* the take's rate is the tracker's or the capture's */
 };
 
 static struct skc_calib cal;
@@ -366,8 +367,16 @@ static void connect_port(void)
     if (st == SKC_OK && start_tracker(why, sizeof why) == 0) {
         struct skc_driver_stats ds;
         skc_stream_stats(&stream, &ds);
-        if (d.o.rate <= 0 && ds.rate_hz > 0)
-            stream.rate_hz = ds.rate_hz; /* the rate the tracker says it runs at */
+        /* the rate the tracker says it runs at, before this process has
+        ** timed frames by another: the .meta holds one rate for the whole
+        ** capture, so a take that switched rates at a reconnect (a reply
+        ** read late, now or at the first connect) would replay otherwise
+        ** than it ran */
+        if (d.o.rate <= 0 && ds.rate_hz > 0 && !d.rate_known &&
+            (stream.ticks == 0 || stream.gaps == 0)) {
+            stream.rate_hz = ds.rate_hz;
+            d.rate_known = 1;
+        }
         if (d.capture && write_capture_meta(1) != 0)
             event_simple("warning", "what", "cannot write the capture's .meta", "path",
                          d.o.capture);
@@ -999,8 +1008,10 @@ static void resume_capture(void)
     struct skc_driver_opts live = stream.opts, o;
     skc_replay_opts(&d.meta, &o);
     o.n_sensors = live.n_sensors;
-    if (d.o.rate <= 0 && d.meta.rate_hz > 0)
+    if (d.o.rate <= 0 && d.meta.rate_hz > 0) {
         stream.rate_hz = d.meta.rate_hz;
+        d.rate_known = 1; /* the capture's frames were timed by it */
+    }
     stream.opts = o;
     stream.ticks = 0;
     stream.skip = 1;
