@@ -103,6 +103,29 @@ frames=$(field summary frames "$s")
 grep -q '"frames": '"$frames"',' "$tmp/hangup.json" || fail "report not written at SIGTERM"
 ok "hang-up: lost, back, $frames of 1440 frames; SIGTERM wrote the report"
 
+# ---- 2b. a start-up that fails, then a tracker that answers -------------
+# the first tracker never answers (stopped), so the daemon's start-up fails
+# for certain; the next one at the same link answers: a retry talks to it
+# from the first step, not from where the failed dialogue left its parser
+rm -f "$tmp/tty"
+start_rig "$tmp/tty" --tracker fob --scale 144 --fast "$tmp/take.csv"
+kill -STOP "$rig_pid"
+deaf=$rig_pid
+daemon_bg retry
+wait_line "$tmp/retry.log" 'event=device_unavailable ' "no failed start-up against a silent tracker"
+kill -TERM "$deaf"
+kill -CONT "$deaf"
+wait "$deaf" 2>/dev/null || true
+rm -f "$tmp/tty"
+start_rig "$tmp/tty" --tracker fob --scale 144 --fast "$tmp/take.csv"
+wait_for "$rig_pid" 180 || fail "rig (retry): exit $? (the daemon did not start it after a failed start-up?)"
+sleep 0.3
+kill -TERM "$d_pid"
+wait_for "$d_pid" 60 || fail "retry: SIGTERM: exit $?"
+grep -q 'event=device_up ' "$tmp/retry.log" || fail "retry: no device_up after the failed start-up"
+[ "$(field summary frames "$tmp/retry.log")" = 1440 ] || fail "retry: not all 1440 frames"
+ok "a start-up that failed, then a tracker that answers: up at the retry, 1440 frames"
+
 # ---- 3. kill -9 and resume from the checkpoint -------------------------
 rm -f "$tmp/tty"
 ck="$tmp/ck.skc"
