@@ -202,6 +202,7 @@ struct daemon {
     char started[32];
     struct skc_capture_meta meta; /* the capture's .meta as written */
     uint64_t capture_bytes;       /* bytes in the capture file */
+    int rate_known;               /* the take's rate is the tracker's or the capture's */
 };
 
 static struct skc_calib cal;
@@ -234,6 +235,13 @@ static int start_tracker(char *why, size_t cap)
 {
     uint8_t reply[512];
     size_t reply_len = 0;
+    /* each attempt talks from the first step with nothing learned: a parser
+    ** left by a failed attempt (its error, the step it stopped at, a layout
+    ** read from a late reply) would fail every retry or resume midway */
+    if (skc_parser_init(&stream.parser, d.o.tracker, &stream.opts) != SKC_OK) {
+        snprintf(why, cap, "unknown tracker %s", d.o.tracker);
+        return -1;
+    }
     for (int step = 0; step < 256 && !stop_flag; step++) {
         struct skc_cmd cmd;
         memset(&cmd, 0, sizeof cmd);
@@ -362,8 +370,16 @@ static void connect_port(void)
     if (st == SKC_OK && start_tracker(why, sizeof why) == 0) {
         struct skc_driver_stats ds;
         skc_stream_stats(&stream, &ds);
-        if (d.o.rate <= 0 && ds.rate_hz > 0)
-            stream.rate_hz = ds.rate_hz; /* the rate the tracker says it runs at */
+        /* the rate the tracker says it runs at, before this process has
+        ** timed frames by another: the .meta holds one rate for the whole
+        ** capture, so a take that switched rates at a reconnect (a reply
+        ** read late, now or at the first connect) would replay otherwise
+        ** than it ran */
+        if (d.o.rate <= 0 && ds.rate_hz > 0 && !d.rate_known &&
+            (stream.ticks == 0 || stream.gaps == 0)) {
+            stream.rate_hz = ds.rate_hz;
+            d.rate_known = 1;
+        }
         if (d.capture && write_capture_meta(1) != 0)
             event_simple("warning", "what", "cannot write the capture's .meta", "path",
                          d.o.capture);
@@ -1147,8 +1163,10 @@ static void resume_capture(void)
     struct skc_driver_opts live = stream.opts, o;
     skc_replay_opts(&d.meta, &o);
     o.n_sensors = live.n_sensors;
-    if (d.o.rate <= 0 && d.meta.rate_hz > 0)
+    if (d.o.rate <= 0 && d.meta.rate_hz > 0) {
         stream.rate_hz = d.meta.rate_hz;
+        d.rate_known = 1; /* the capture's frames were timed by it */
+    }
     stream.opts = o;
     stream.ticks = 0;
     stream.skip = 1;
