@@ -239,6 +239,32 @@ static double frame_score(int n, const int *parent, const struct skc_joint *join
     return worst < 0.0 ? fallback : worst;
 }
 
+/* A print of what frame_score reads of the fit (the tree, each joint's type,
+** rms and centres): a held frame scored under the same print scores the same
+** again, so it is decoded and scored again only when the fit has changed
+** (a solve, a restart), not on every frame that comes while the store is
+** full. Never 0. */
+static uint64_t fit_print(int n, const int *parent, const struct skc_joint *joint)
+{
+    uint64_t h = 0x9e3779b97f4a7c15u;
+    if (!joint)
+        return 1;
+    for (int k = 0; k < n; k++) {
+        uint64_t w[9];
+        double d[7] = {joint[k].rms_m, joint[k].c[0], joint[k].c[1], joint[k].c[2],
+                       joint[k].l[0], joint[k].l[1], joint[k].l[2]};
+        memcpy(w, d, sizeof d);
+        w[7] = (uint64_t)(int64_t)parent[k];
+        w[8] = (uint64_t)joint[k].type;
+        for (int a = 0; a < 9; a++) {
+            h ^= w[a];
+            h *= 0x100000001b3u;
+            h ^= h >> 29;
+        }
+    }
+    return h ? h : 2;
+}
+
 void skc_outlier_hold(struct skc_outlier *o, uint64_t frame, int n, const int *parent,
                       const struct skc_joint *joint, uint64_t ok, uint64_t judge,
                       uint64_t held_out, const struct skc_pose *pose,
@@ -251,12 +277,16 @@ void skc_outlier_hold(struct skc_outlier *o, uint64_t frame, int n, const int *p
     if (k == SKC_OUTLIER_HOLD) {
         /* full: the best-looking frame (by the fit as it is now) goes */
         double best = (double)INFINITY;
+        uint64_t print = fit_print(n, parent, joint);
         for (int m = 0; m < o->n_held; m++) {
             struct skc_outlier_held *h = &o->held[m];
-            struct skc_pose hp[SKC_MAX_SENSORS];
-            skc_outlier_held_poses(h, n, hp);
-            h->score = frame_score(n, parent, joint, h->ok, h->judge, hp, NULL, (double)NAN, NULL,
-                                   h->score);
+            if (h->scored_by != print) {
+                struct skc_pose hp[SKC_MAX_SENSORS];
+                skc_outlier_held_poses(h, n, hp);
+                h->score = frame_score(n, parent, joint, h->ok, h->judge, hp, NULL, (double)NAN,
+                                       NULL, h->score);
+                h->scored_by = print;
+            }
             if (h->score < best) {
                 best = h->score;
                 k = m;
@@ -274,6 +304,7 @@ void skc_outlier_hold(struct skc_outlier *o, uint64_t frame, int n, const int *p
     h->judge = judge;
     h->held_out = held_out;
     h->score = score;
+    h->scored_by = 0;
     for (int i = 0; i < SKC_MAX_SENSORS; i++) {
         h->parent[i] = (signed char)(i < n ? parent[i] : -1);
         if (ok & one << i) {

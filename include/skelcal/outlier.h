@@ -61,6 +61,8 @@ struct skc_outlier_held {
     uint64_t judge;                     /* of them, those still to be judged */
     uint64_t held_out;                  /* joints held out of its sums */
     double score;                       /* how bad it looked (see above) */
+    uint64_t scored_by;                 /* the fit's print score was last
+                                           judged by (0: as held) */
     signed char parent[SKC_MAX_SENSORS];/* the tree when held (its held_out's) */
     struct skc_outlier_pose pose[SKC_MAX_SENSORS];
 };
