@@ -61,7 +61,9 @@ static void num(const struct skc_logfmt *f, const char *key, double *v)
 static void llnum(const struct skc_logfmt *f, const char *key, long long *v)
 {
     double x;
-    if (skc_logfmt_num(f, key, &x) && isfinite(x))
+    /* a count beyond what a long long holds is not one: left as it was
+    ** (the cast would be undefined) */
+    if (skc_logfmt_num(f, key, &x) && isfinite(x) && x > -9.2e18 && x < 9.2e18)
         *v = (long long)x;
 }
 
