@@ -345,6 +345,111 @@ static void test_any_line(void **state)
     assert_false(screen_has("brand_new"));
 }
 
+/* A take through a given skeleton: each joint_fit line's numbers are the
+** model's and its row's, a joint beyond its tolerance is flagged, a moved
+** sensor stays until acknowledged, a slip dated back keeps both times. */
+static void test_skeleton_fit(void **state)
+{
+    (void)state;
+    con_model_init(&m, "x");
+    const char *joint[] = {"l_thigh", "l_shank", "l_foot"}, *parent[] = {"pelvis", "l_thigh",
+                                                                         "l_shank"};
+    const double rms[] = {3.25, 7.5, 1.0}, max[] = {9.75, 21.125, 2.5}, worst[] = {1.5, 12.25, 0.125};
+    const double shift[] = {0.5, 14.75, 2.0}, tol[] = {6.0, 6.0, 8.5};
+    const long long frames[] = {1200, 1180, 990};
+    char line[512], want[256];
+    for (int k = 0; k < 3; k++) {
+        snprintf(line, sizeof line,
+                 "ts=2026-12-14T10:00:05.000Z event=joint_fit joint=%s parent=%s frames=%lld "
+                 "rms_mm=%.2f max_mm=%.2f worst_s=%.3f shift_mm=%.2f tol_mm=%.2f fits=%s\n",
+                 joint[k], parent[k], frames[k], rms[k], max[k], worst[k], shift[k], tol[k],
+                 shift[k] <= tol[k] ? "yes" : "no");
+        feed(line);
+    }
+    assert_int_equal(m.n_nodes, 4); /* and the root, pelvis */
+    for (int k = 0; k < 3; k++) {
+        const struct con_node *j = NULL;
+        for (int i = 0; i < m.n_nodes; i++)
+            if (strcmp(m.node[i].name, joint[k]) == 0)
+                j = &m.node[i];
+        assert_non_null(j);
+        assert_string_equal(j->parent, parent[k]);
+        assert_true(j->has_fit);
+        assert_int_equal(j->fits, shift[k] <= tol[k]);
+        assert_int_equal(j->fit_frames, frames[k]);
+        assert_near(j->fit_rms_mm, rms[k], 0.005);
+        assert_near(j->fit_max_mm, max[k], 0.005);
+        assert_near(j->fit_worst_s, worst[k], 0.0005);
+        assert_near(j->fit_shift_mm, shift[k], 0.005);
+        assert_near(j->fit_tol_mm, tol[k], 0.005);
+    }
+    con_render(&m, 80, 24, &s);
+    check_fits(80, 24);
+    for (int k = 0; k < 3; k++) {
+        int fits = shift[k] <= tol[k];
+        const struct con_row *r = row_of(joint[k], NULL);
+        assert_non_null(r);
+        snprintf(want, sizeof want, " %-6s %6.2f %6.2f %6.2f %6.2f %8.3f %7lld",
+                 fits ? "fits" : "NO FIT", rms[k], shift[k], tol[k], max[k], worst[k], frames[k]);
+        assert_non_null(strstr(r->text, want));
+        assert_int_equal(r->color, fits ? CON_DONE : CON_NEEDS);
+    }
+    assert_true(screen_has("skeleton: 1 of 3 joints do not fit: l_shank"));
+    assert_true(screen_has(" fit    rms mm  shift tol mm max mm  worst s  frames"));
+    assert_false(screen_has("progress"));
+    /* l_shank fits again: every joint does */
+    feed("ts=2026-12-14T10:00:06.000Z event=joint_fit joint=l_shank parent=l_thigh frames=1300 "
+         "rms_mm=2.00 max_mm=5.00 worst_s=3.000 shift_mm=1.00 tol_mm=6.00 fits=yes\n");
+    con_render(&m, 80, 24, &s);
+    assert_true(screen_has("skeleton: all 3 joints fit"));
+    assert_non_null(strstr(row_of("l_shank", NULL)->text, " fits     2.00   1.00   6.00"));
+
+    /* a sensor moved: which, when, how far; kept through many lines */
+    feed("ts=2026-12-14T10:00:41.500Z event=sensor_moved sensor=l_foot shift_mm=15.2 "
+         "shift_sensor_mm=0.4,-15.1,1.2 seen=persistently advice=\"skelcal-solve --skeleton "
+         "--reestimate on the capture re-estimates its placement\"\n");
+    for (int k = 0; k < 40; k++)
+        feed("ts=2026-12-14T10:00:42.000Z event=summary elapsed_s=42.0 frames=5040 slips=0\n");
+    assert_int_equal(m.n_alerts, 1);
+    assert_string_equal(m.alert[0].kind, "MOVED");
+    assert_string_equal(m.alert[0].sensor, "l_foot");
+    snprintf(want, sizeof want, "l_foot moved 15.2 mm at 10:00:41 (in %d solves in a row; "
+             "0.4,-15.1,1.2 mm in its frame)", SKC_MOVED_PERSIST);
+    assert_non_null(strstr(m.alert[0].text, want));
+    con_render(&m, 80, 24, &s);
+    check_fits(80, 24);
+    assert_true(screen_has("! MOVED l_foot moved 15.2 mm at 10:00:41"));
+    assert_int_equal(con_model_ack(&m), 1);
+    con_render(&m, 80, 24, &s);
+    assert_false(screen_has("MOVED"));
+    feed("ts=2026-12-14T10:09:00.000Z event=sensor_moved sensor=head shift_mm=9.0 "
+         "shift_sensor_mm=9,0,0 seen=at_end advice=x\n");
+    assert_non_null(strstr(m.alert[0].text, "head moved 9.0 mm at 10:09:00 (found at the end; "));
+    /* the take's stop leaves it up: only 'a' or a new take takes it away */
+    feed("ts=2026-12-14T10:09:01.000Z event=stopped frames=5040 exit=0\n");
+    con_render(&m, 80, 24, &s);
+    assert_true(screen_has("! MOVED head moved 9.0 mm"));
+    con_model_ack(&m);
+
+    /* a slip dated back at the end: the onset, and when it was seen */
+    feed(slip_line);
+    /* another sensor's leaves the alert as it was */
+    feed("ts=2026-12-14T10:09:02.000Z event=slip_located sensor=l_foot time_s=1.00 "
+         "was_s=33.02 shift_mm=5.0 action=x\n");
+    assert_non_null(strstr(m.alert[0].text, "l_shank 19.6 mm at 33.02 s, restarted"));
+    feed("ts=2026-12-14T10:09:02.000Z event=slip_located sensor=l_shank time_s=30.40 "
+         "was_s=33.02 shift_mm=19.6 action=\"dated back\"\n");
+    con_render(&m, 160, 0, &s);
+    assert_true(screen_has("! SLIP l_shank 19.6 mm at 30.40 s (seen 33.02 s), restarted "
+                           "l_shank-l_thigh,l_foot-l_shank"));
+    /* a second one for a time the alert no longer gives leaves it */
+    feed("ts=2026-12-14T10:09:02.000Z event=slip_located sensor=l_shank time_s=1.00 "
+         "was_s=33.02 shift_mm=5.0 action=x\n");
+    con_render(&m, 160, 0, &s);
+    assert_true(screen_has("! SLIP l_shank 19.6 mm at 30.40 s (seen 33.02 s), restarted"));
+    assert_true(screen_has("10:09:02 slip_located sensor=l_shank time_s=1.00"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -353,6 +458,7 @@ int main(void)
         cmocka_unit_test(test_slips_before_connecting),
         cmocka_unit_test(test_small_and_wide_terminals),
         cmocka_unit_test(test_any_line),
+        cmocka_unit_test(test_skeleton_fit),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

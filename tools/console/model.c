@@ -35,6 +35,7 @@ static struct con_node *node(struct con_model *m, const char *name)
     memset(n, 0, sizeof *n);
     copy(n->name, sizeof n->name, name);
     n->rms_mm = n->sigma_mm = n->progress = (double)NAN;
+    n->fit_rms_mm = n->fit_max_mm = n->fit_worst_s = n->fit_shift_mm = n->fit_tol_mm = (double)NAN;
     return n;
 }
 
@@ -98,6 +99,29 @@ static void alert(struct con_model *m, const char *kind, const char *sensor, con
     copy(a->text, sizeof a->text, text);
 }
 
+/* A slip dated back at the end (slip_located): its alert (the sensor's, at
+** the time it was seen), while still shown, gives the onset and keeps that
+** time. */
+static void slip_located(struct con_model *m, const struct skc_logfmt *f)
+{
+    const char *sensor = skc_logfmt_get(f, "sensor"), *t = skc_logfmt_get(f, "time_s"),
+               *was = skc_logfmt_get(f, "was_s");
+    if (!sensor || !t || !was)
+        return;
+    char at[48], text[CON_TEXT];
+    snprintf(at, sizeof at, " at %s s,", was);
+    for (int k = 0; k < m->n_alerts; k++) {
+        struct con_alert *a = &m->alert[k];
+        const char *p = strstr(a->text, at);
+        if (strcmp(a->kind, "SLIP") != 0 || strcmp(a->sensor, sensor) != 0 || !p)
+            continue;
+        snprintf(text, sizeof text, "%.*s at %s s (seen %s s),%s", (int)(p - a->text), a->text, t,
+                 was, p + strlen(at));
+        copy(a->text, sizeof a->text, text);
+        return;
+    }
+}
+
 int con_model_ack(struct con_model *m)
 {
     if (m->n_alerts == 0)
@@ -107,14 +131,19 @@ int con_model_ack(struct con_model *m)
     return 1;
 }
 
+/* The time of day of a line's ts (ISO 8601 UTC). */
+static const char *clock_of(const char *ts)
+{
+    return ts && strlen(ts) >= 19 ? ts + 11 : "--:--:--";
+}
+
 /* The log entry: the time of day, the event, then its pairs as written. */
 static void log_event(struct con_model *m, const struct skc_logfmt *f, const char *event)
 {
     char *out = m->log[m->log_next];
     const char *ts = skc_logfmt_get(f, "ts");
     size_t off = 0;
-    int w = snprintf(out, CON_TEXT, "%.8s %s", ts && strlen(ts) >= 19 ? ts + 11 : "--:--:--",
-                     event);
+    int w = snprintf(out, CON_TEXT, "%.8s %s", clock_of(ts), event);
     off = w < 0 ? 0 : (size_t)w;
     for (int k = 0; k < f->n && off < CON_TEXT; k++) {
         if (strcmp(f->key[k], "ts") == 0 || strcmp(f->key[k], "event") == 0)
@@ -187,6 +216,20 @@ int con_model_line(struct con_model *m, const char *line, size_t len)
         }
         return 1;
     }
+    if (strcmp(ev, "joint_fit") == 0) {
+        if ((n = joint(m, &f)) != NULL) {
+            const char *fits = skc_logfmt_get(&f, "fits");
+            n->has_fit = 1;
+            n->fits = fits && strcmp(fits, "yes") == 0;
+            llnum(&f, "frames", &n->fit_frames);
+            num(&f, "rms_mm", &n->fit_rms_mm);
+            num(&f, "max_mm", &n->fit_max_mm);
+            num(&f, "worst_s", &n->fit_worst_s);
+            num(&f, "shift_mm", &n->fit_shift_mm);
+            num(&f, "tol_mm", &n->fit_tol_mm);
+        }
+        return 1;
+    }
     if (strcmp(ev, "joint_solved") == 0 || strcmp(ev, "hinge") == 0 ||
         strcmp(ev, "joint_lost") == 0) {
         if ((n = joint(m, &f)) != NULL)
@@ -232,6 +275,25 @@ int con_model_line(struct con_model *m, const char *line, size_t len)
                                                           : "no detail");
         alert(m, "SLIP", sensor, text);
         m->slips_told++;
+    } else if (strcmp(ev, "slip_located") == 0) {
+        slip_located(m, &f);
+    } else if (strcmp(ev, "sensor_moved") == 0) {
+        /* the sensor no longer sits where the skeleton has it: kept until
+        ** acknowledged, a new take clears it */
+        const char *shift = skc_logfmt_get(&f, "shift_mm"), *seen = skc_logfmt_get(&f, "seen");
+        const char *v = skc_logfmt_get(&f, "shift_sensor_mm"), *ts = skc_logfmt_get(&f, "ts");
+        const char *advice = skc_logfmt_get(&f, "advice");
+        char how[48];
+        if (seen && strcmp(seen, "persistently") == 0)
+            snprintf(how, sizeof how, "in %d solves in a row", SKC_MOVED_PERSIST);
+        else
+            copy(how, sizeof how, seen && strcmp(seen, "at_end") == 0 ? "found at the end"
+                                  : seen                               ? seen
+                                                                       : "seen");
+        snprintf(text, sizeof text, "%s moved %s mm at %.8s (%s; %s mm in its frame): %s",
+                 sensor ? sensor : "?", shift ? shift : "?", clock_of(ts), how, v ? v : "?",
+                 advice ? advice : "re-estimate its placement");
+        alert(m, "MOVED", sensor, text);
     } else if (strcmp(ev, "slip_transient") == 0) {
         const char *advice = skc_logfmt_get(&f, "advice");
         if (advice && strstr(advice, "is loose")) {
@@ -398,6 +460,22 @@ static void joint_row(struct con_screen *s, const struct con_node *j, int depth,
         add(s, CON_PLAIN, "%-*.*s %-5s", name_w, name_w, name, type);
         return;
     }
+    if (j->has_fit) {
+        /* through a given skeleton: the fit, flagged when the joint moved
+        ** beyond its tolerance */
+        char shift[16], tol[16], max[16], worst[16];
+        fmt_mm(rms, sizeof rms, j->fit_rms_mm);
+        fmt_mm(shift, sizeof shift, j->fit_shift_mm);
+        fmt_mm(tol, sizeof tol, j->fit_tol_mm);
+        fmt_mm(max, sizeof max, j->fit_max_mm);
+        if (isfinite(j->fit_worst_s))
+            snprintf(worst, sizeof worst, "%8.3f", j->fit_worst_s);
+        else
+            snprintf(worst, sizeof worst, "%8s", "-");
+        add(s, j->fits ? CON_DONE : CON_NEEDS, "%-*.*s %-6s %s %s %s %s %s %7lld", name_w, name_w,
+            name, j->fits ? "fits" : "NO FIT", rms, shift, tol, max, worst, j->fit_frames);
+        return;
+    }
     fmt_mm(rms, sizeof rms, j->rms_mm);
     fmt_mm(sig, sizeof sig, j->sigma_mm);
     con_bar(j, bar_w, bar);
@@ -476,9 +554,11 @@ void con_render(const struct con_model *m, int cols, int rows, struct con_screen
         secs / 3600, secs / 60 % 60, secs % 60, isfinite(m->rate_hz) ? m->rate_hz : 0.0,
         m->frames, m->bad_records, m->bad_bytes, m->rejected, *m->done ? m->done : "-",
         m->slips);
-    /* what to do next: the first joint in tree order not done */
+    /* what to do next: the first joint in tree order not done; through a
+    ** skeleton, the joints that no longer fit it */
     const struct con_node *next = NULL;
-    int joints = 0;
+    int joints = 0, fitted = 0, misfits = 0;
+    char misfit[CON_TEXT] = "";
     for (int k = 0; k < n; k++) {
         const struct con_node *j = &m->node[order[k]];
         if (!*j->parent)
@@ -486,8 +566,20 @@ void con_render(const struct con_model *m, int cols, int rows, struct con_screen
         joints++;
         if (strcmp(j->state, "done") != 0 && !next)
             next = j;
+        if (j->has_fit) {
+            fitted++;
+            if (!j->fits) {
+                size_t len = strlen(misfit);
+                snprintf(misfit + len, sizeof misfit - len, "%s%s", misfits ? ", " : "", j->name);
+                misfits++;
+            }
+        }
     }
-    if (next)
+    if (fitted && misfits)
+        add(s, CON_NEEDS, "skeleton: %d of %d joints do not fit: %s", misfits, fitted, misfit);
+    else if (fitted)
+        add(s, CON_DONE, "skeleton: all %d joints fit", fitted);
+    else if (next)
         add(s, CON_NEEDS, "next: %s: %s", next->name, *next->advice ? next->advice : "waiting");
     else if (joints > 0)
         add(s, CON_DONE, "all %d joints done", joints);
@@ -495,8 +587,12 @@ void con_render(const struct con_model *m, int cols, int rows, struct con_screen
         add(s, CON_DIM, "waiting for the first solve");
 
     int name_w = cols >= 110 ? 24 : 16, bar_w = cols >= 110 ? 20 : 10;
-    add(s, CON_DIM, "%-*s %-5s %6s %6s %-*s %s", name_w, "joint", "type", "rms mm", "sig mm",
-        bar_w + 2, "progress", "advice");
+    if (fitted)
+        add(s, CON_DIM, "%-*s %-6s %6s %6s %6s %6s %8s %7s", name_w, "joint", "fit", "rms mm",
+            "shift", "tol mm", "max mm", "worst s", "frames");
+    else
+        add(s, CON_DIM, "%-*s %-5s %6s %6s %-*s %s", name_w, "joint", "type", "rms mm", "sig mm",
+            bar_w + 2, "progress", "advice");
 
     /* the rows left: alerts first, then the joints, the log what remains
     ** (up to three rows), and the joints keep at least two */

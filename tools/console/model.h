@@ -31,10 +31,14 @@ struct con_node {
     double rms_mm, sigma_mm, progress; /* NAN until told */
     double axis[3];
     int has_axis;
+    /* a take through a given skeleton (joint_fit): how the take so far fits it */
+    int has_fit, fits; /* fits: the line's fits=yes */
+    long long fit_frames;
+    double fit_rms_mm, fit_max_mm, fit_worst_s, fit_shift_mm, fit_tol_mm; /* NAN until told */
 };
 
 struct con_alert {
-    char kind[8];   /* SLIP, LOOSE, DEVICE */
+    char kind[8];   /* SLIP, LOOSE, MOVED, DEVICE */
     char sensor[CON_NAME];
     char text[CON_TEXT];
 };
