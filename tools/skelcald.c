@@ -518,7 +518,7 @@ static void fit_lines(void)
     double t = wall_s();
     for (int k = 0; k < skel.n; k++) {
         const struct skc_apply_joint *j = &apply.j[k];
-        if (j->child < 0)
+        if (j->child < 0 || j->frames == 0) /* no data, or no check yet */
             continue;
         struct skc_line l;
         skc_line_begin(&l, t, "joint_fit");
