@@ -12,10 +12,7 @@ command -v tmux >/dev/null 2>&1 || { echo "skip: no tmux"; exit 0; }
 "$BIN/skelcal-sim" --model human --motion walk --frames 4200 --preset fob --seed 5 \
     --slip l_shank:25:20 --out "$tmp/take" >/dev/null || fail "simulator"
 sensors=$(grep -v '^#' "$tmp/take.csv" | sed -n '2,16p' | cut -d, -f2 | paste -sd, -)
-printf '%s\n' "pelvis -" "chest pelvis" "head chest" "l_upperarm chest" "l_forearm l_upperarm" \
-    "l_hand l_forearm" "r_upperarm chest" "r_forearm r_upperarm" "r_hand r_forearm" \
-    "l_thigh pelvis" "l_shank l_thigh" "l_foot l_shank" "r_thigh pelvis" "r_shank r_thigh" \
-    "r_foot r_shank" >"$tmp/take.hier"
+human_hier "$tmp/take.hier"
 
 export TMUX_TMPDIR="$tmp" # a tmux server of our own, gone with $tmp
 sock="$tmp/status.sock"

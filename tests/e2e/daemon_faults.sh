@@ -14,21 +14,7 @@ set -eu
     --out "$tmp/take" >/dev/null || fail "simulator"
 sensors=$(grep -v '^#' "$tmp/take.csv" | sed -n '2,16p' | cut -d, -f2 | paste -sd, -)
 hier="$tmp/take.hier"
-echo "pelvis -
-chest pelvis
-head chest
-l_upperarm chest
-l_forearm l_upperarm
-l_hand l_forearm
-r_upperarm chest
-r_forearm r_upperarm
-r_hand r_forearm
-l_thigh pelvis
-l_shank l_thigh
-l_foot l_shank
-r_thigh pelvis
-r_shank r_thigh
-r_foot r_shank" >"$hier"
+human_hier "$hier"
 daemon() { # name, extra args...: in the foreground, with a time limit
     n=$1
     shift

@@ -13,7 +13,7 @@ set -eu
 "$BIN/skelcal-sim" --model human --motion walk --frames 1440 --preset fob --seed 5 \
     --transmitter 0.9,0,0 --out "$tmp/take" >/dev/null || fail "simulator"
 all=pelvis,chest,head,l_upperarm,l_forearm,l_hand,r_upperarm,r_forearm,r_hand,l_thigh,l_shank,l_foot,r_thigh,r_shank,r_foot
-printf 'pelvis -\nchest pelvis\nhead chest\nl_upperarm chest\nl_forearm l_upperarm\nl_hand l_forearm\nr_upperarm chest\nr_forearm r_upperarm\nr_hand r_forearm\nl_thigh pelvis\nl_shank l_thigh\nl_foot l_shank\nr_thigh pelvis\nr_shank r_thigh\nr_foot r_shank\n' >"$tmp/all.hier"
+human_hier "$tmp/all.hier"
 
 for tracker in fob liberty; do
     extra=""

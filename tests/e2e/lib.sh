@@ -82,3 +82,12 @@ centre_mm() {
             exit
         }' "$1"
 }
+
+# human_hier FILE: the hierarchy of the simulator's human model (skelcal-sim
+# --model human, its 15 sensors), one "child parent" a line for --hierarchy.
+human_hier() {
+    printf '%s\n' "pelvis -" "chest pelvis" "head chest" "l_upperarm chest" "l_forearm l_upperarm" \
+        "l_hand l_forearm" "r_upperarm chest" "r_forearm r_upperarm" "r_hand r_forearm" \
+        "l_thigh pelvis" "l_shank l_thigh" "l_foot l_shank" "r_thigh pelvis" "r_shank r_thigh" \
+        "r_foot r_shank" >"$1"
+}

@@ -113,23 +113,7 @@ sed 's/^sensors=\(.*\),head,/sensors=\1,skull,/' "$tmp/k2.fob.meta" >"$tmp/k3.fo
 cp "$tmp/k2.fob" "$tmp/k3.fob"
 refused "another sensor set" "k3.fob: sensor skull is not in the first take" "$tmp/k1.ckpt" "$tmp/k3.fob"
 # another hierarchy: the checkpoint's was inferred
-cat >"$tmp/k.hier" <<'H'
-pelvis -
-chest pelvis
-head chest
-l_upperarm chest
-l_forearm l_upperarm
-l_hand l_forearm
-r_upperarm chest
-r_forearm r_upperarm
-r_hand r_forearm
-l_thigh pelvis
-l_shank l_thigh
-l_foot l_shank
-r_thigh pelvis
-r_shank r_thigh
-r_foot r_shank
-H
+human_hier "$tmp/k.hier"
 refused "a given hierarchy" "k1.ckpt: its hierarchy was inferred, this merge's is given" \
     --hierarchy "$tmp/k.hier" "$tmp/k1.ckpt" "$tmp/k2.fob"
 # other tracker settings: the same bytes, a rate asked for

@@ -376,10 +376,7 @@ ok "Liberty hang-up: daemon = capture offline; clock $back s at the gap; slip ${
 # Liberty give the same residual rows (its time stamps say where a frame
 # ends; a Flock or a Fastrak, without them, takes a few for corrupted
 # addresses and drops them)
-printf '%s\n' "pelvis -" "chest pelvis" "head chest" "l_upperarm chest" "l_forearm l_upperarm" \
-    "l_hand l_forearm" "r_upperarm chest" "r_forearm r_upperarm" "r_hand r_forearm" \
-    "l_thigh pelvis" "l_shank l_thigh" "l_foot l_shank" "r_thigh pelvis" "r_shank r_thigh" \
-    "r_foot r_shank" >"$tmp/take.hier"
+human_hier "$tmp/take.hier"
 "$BIN/skelcal-sim" --model human --motion exercise --frames 1500 --rate 100 --dropout 0.02 \
     --transmitter 0.75,-0.385,0.31 --out "$tmp/drop" >/dev/null || fail "skelcal-sim (dropouts)"
 "$BIN/skelcal-solve" --quiet --hierarchy "$tmp/take.hier" --report "$tmp/drop.json" \
