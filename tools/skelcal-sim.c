@@ -107,8 +107,7 @@ int main(int argc, char **argv)
     const char *stream = NULL;
     static char *args[256];
     int nargs = 0;
-    const struct skc_opt *stream_opt = skc_opt_find(skc_sim_options, skc_sim_n_options,
-                                                    "--stream");
+    const struct skc_opt *stream_opt = &skc_sim_options[SKC_SIM_OPT_STREAM];
     for (int i = 0; i < argc && nargs < 255; i++) {
         if (!strcmp(argv[i], "--list-options")) {
             skc_opt_list(stdout, skc_sim_options, skc_sim_n_options);

@@ -14,78 +14,78 @@
 /* skelcal-sim's options: its --help and --list-options come from here, and
 ** the parser knows no other. */
 const struct skc_opt skc_sim_options[] = {
-    {NULL, 0, NULL, "motion and model:", NULL, NULL},
-    {"--model", 0, "human|linkage", "built-in body (default human; ignored for file motions)",
+    [SKC_SIM_OPT_H_MOTION] = {NULL, 0, NULL, "motion and model:", NULL, NULL},
+    [SKC_SIM_OPT_MODEL] = {"--model", 0, "human|linkage", "built-in body (default human; ignored for file motions)",
      NULL, NULL},
-    {"--motion", 0, "M", "exercise (60 s), walk (30 s), a BVH file, or ASF,AMC files", NULL,
+    [SKC_SIM_OPT_MOTION] = {"--motion", 0, "M", "exercise (60 s), walk (30 s), a BVH file, or ASF,AMC files", NULL,
      NULL},
-    {"--frames", 0, "N",
+    [SKC_SIM_OPT_FRAMES] = {"--frames", 0, "N",
      "frames to write (default: the motion's natural length;\n"
      "the exercise repeats, files cannot be exceeded)",
      NULL, NULL},
-    {"--rate", 0, "HZ", "frame rate (default 120, or the file's; files are resampled)", NULL,
+    [SKC_SIM_OPT_RATE] = {"--rate", 0, "HZ", "frame rate (default 120, or the file's; files are resampled)", NULL,
      NULL},
-    {"--seed", 0, "N", "seed of every random choice (default 1)", NULL, NULL},
-    {"--no-hinges", 0, NULL, "human: elbows and knees become 3-DOF ball joints", NULL, NULL},
-    {"--placement", 0, "random|nominal", "sensor placement on the bones (default random)", NULL,
+    [SKC_SIM_OPT_SEED] = {"--seed", 0, "N", "seed of every random choice (default 1)", NULL, NULL},
+    [SKC_SIM_OPT_NO_HINGES] = {"--no-hinges", 0, NULL, "human: elbows and knees become 3-DOF ball joints", NULL, NULL},
+    [SKC_SIM_OPT_PLACEMENT] = {"--placement", 0, "random|nominal", "sensor placement on the bones (default random)", NULL,
      NULL},
-    {"--mount", 0, "S:X,Y,Z[:RX,RY,RZ]",
+    [SKC_SIM_OPT_MOUNT] = {"--mount", 0, "S:X,Y,Z[:RX,RY,RZ]",
      "put sensor S at X,Y,Z m in its bone frame, rotated\n"
      "by the rotation vector RX,RY,RZ degrees (repeatable)",
      NULL, NULL},
-    {"--bones", 0, "A,B,...",
+    [SKC_SIM_OPT_BONES] = {"--bones", 0, "A,B,...",
      "file motions: the bones that carry sensors (the root\n"
      "always does; default: every rotating bone with a child\n"
      "or at least 8 cm long)",
      NULL, NULL},
-    {"--scale", 0, "M",
+    [SKC_SIM_OPT_SCALE] = {"--scale", 0, "M",
      "file motions: metres per file unit (BVH default 0.05644,\n"
      "the CMU unit; ASF default from its :units length)",
      NULL, NULL},
-    {"--file-rate", 0, "HZ", "file motions: the file's frame rate (AMC default 120)", NULL,
+    [SKC_SIM_OPT_FILE_RATE] = {"--file-rate", 0, "HZ", "file motions: the file's frame rate (AMC default 120)", NULL,
      NULL},
-    {NULL, 0, NULL, "", NULL, NULL},
-    {NULL, 0, NULL, "tracker and body effects (default: none, the data are exact):", NULL, NULL},
-    {"--preset", 0, "exact|fob|suit",
+    [SKC_SIM_OPT_GAP_1] = {NULL, 0, NULL, "", NULL, NULL},
+    [SKC_SIM_OPT_H_TRACKER] = {NULL, 0, NULL, "tracker and body effects (default: none, the data are exact):", NULL, NULL},
+    [SKC_SIM_OPT_PRESET] = {"--preset", 0, "exact|fob|suit",
      "fob: --noise-pos 0.0018 --noise-rot 0.5 --quantize 36;\n"
      "suit: fob plus --skin 3 and, for the human, --loose pelvis:15",
      NULL, NULL},
-    {"--noise-pos", 0, "M", "Gaussian position noise, per-axis sigma in metres", NULL, NULL},
-    {"--noise-rot", 0, "DEG", "Gaussian orientation noise, per-axis sigma in degrees", NULL,
+    [SKC_SIM_OPT_NOISE_POS] = {"--noise-pos", 0, "M", "Gaussian position noise, per-axis sigma in metres", NULL, NULL},
+    [SKC_SIM_OPT_NOISE_ROT] = {"--noise-rot", 0, "DEG", "Gaussian orientation noise, per-axis sigma in degrees", NULL,
      NULL},
-    {"--quantize", 0, "IN",
+    [SKC_SIM_OPT_QUANTIZE] = {"--quantize", 0, "IN",
      "14-bit tracker words: positions in steps of IN inches/8192,\n"
      "quaternion components in steps of 1/8192 (0 = off)",
      NULL, NULL},
-    {"--skin", 0, "MM",
+    [SKC_SIM_OPT_SKIN] = {"--skin", 0, "MM",
      "skin motion: sensor offsets wobble by up to MM mm with\n"
      "the inboard joint's angles",
      NULL, NULL},
-    {"--loose", 0, "S:MM[:D]",
+    [SKC_SIM_OPT_LOOSE] = {"--loose", 0, "S:MM[:D]",
      "sensor S sits loosely (a battery pack): it shifts up to MM\n"
      "mm and tilts 0.5 deg/mm as joint D turns (full at 90 deg;\n"
      "default D: r_thigh for the human pelvis, else S's first child)",
      NULL, NULL},
-    {"--hemisphere", 0, "H",
+    [SKC_SIM_OPT_HEMISPHERE] = {"--hemisphere", 0, "H",
      "+x|-x|+y|-y|+z|-z: report positions in that hemisphere of\n"
      "the transmitter: a sensor on the far side reads -t",
      NULL, NULL},
-    {"--transmitter", 0, "X,Y,Z", "transmitter position in the model's world, m (default 0,0,0)",
+    [SKC_SIM_OPT_TRANSMITTER] = {"--transmitter", 0, "X,Y,Z", "transmitter position in the model's world, m (default 0,0,0)",
      NULL, NULL},
-    {"--slip", 0, "S:T:MM[:DX,DY,DZ]",
+    [SKC_SIM_OPT_SLIP] = {"--slip", 0, "S:T:MM[:DX,DY,DZ]",
      "sensor S slips MM mm on its bone at time T s, in\n"
      "direction DX,DY,DZ of its own frame (default random;\n"
      "up to 8 slips)",
      NULL, NULL},
-    {"--dropout", 0, "P", "each sample is missing with probability P", NULL, NULL},
-    {NULL, 0, NULL, "", NULL, NULL},
-    {"--stream", 0, "TRACKER[:SCALE]",
+    [SKC_SIM_OPT_DROPOUT] = {"--dropout", 0, "P", "each sample is missing with probability P", NULL, NULL},
+    [SKC_SIM_OPT_GAP_2] = {NULL, 0, NULL, "", NULL, NULL},
+    [SKC_SIM_OPT_STREAM] = {"--stream", 0, "TRACKER[:SCALE]",
      "also write PREFIX.TRACKER: the take as a fob, fastrak\n"
      "or liberty sends it (a raw capture, with .meta);\n"
      "SCALE: the Flock of Birds' 36, 72 (default) or 144 in",
      NULL, NULL},
-    {"--out", 0, "PREFIX", "output prefix (required)", NULL, NULL},
-    {"--help", 'h', NULL, "this text", NULL, NULL},
+    [SKC_SIM_OPT_OUT] = {"--out", 0, "PREFIX", "output prefix (required)", NULL, NULL},
+    [SKC_SIM_OPT_HELP] = {"--help", 'h', NULL, "this text", NULL, NULL},
 };
 const int skc_sim_n_options = SKC_OPT_N(skc_sim_options);
 
@@ -179,16 +179,15 @@ skc_status skc_sim_cli_parse(int argc, char **argv, struct skc_sim_config *cfg, 
             return SKC_ERR_ARG;
         if (r == 0)
             USAGE("unexpected argument %s", a);
-        const char *opt = hit->name;
-        if (!strcmp(opt, "--help")) {
+        double v;
+        switch ((enum skc_sim_opt)(hit - skc_sim_options)) {
+        case SKC_SIM_OPT_HELP:
             *help = 1;
             return SKC_OK;
-        }
-        int flag = !hit->arg;
-        double v;
-        if (flag) {
+        case SKC_SIM_OPT_NO_HINGES:
             cfg->hinges = 0;
-        } else if (!strcmp(opt, "--model")) {
+            break;
+        case SKC_SIM_OPT_MODEL: {
             if (!strcmp(val, "human"))
                 cfg->model = SKC_SIM_HUMAN;
             else if (!strcmp(val, "linkage"))
@@ -196,80 +195,114 @@ skc_status skc_sim_cli_parse(int argc, char **argv, struct skc_sim_config *cfg, 
             else
                 USAGE("--model %s: expected human or linkage", val);
             model_given = 1;
-        } else if (!strcmp(opt, "--motion")) {
+            break;
+        }
+        case SKC_SIM_OPT_MOTION: {
             if (strlen(val) >= sizeof cfg->motion || !val[0])
                 USAGE("--motion: bad value");
             snprintf(cfg->motion, sizeof cfg->motion, "%s", val);
-        } else if (!strcmp(opt, "--out")) {
+            break;
+        }
+        case SKC_SIM_OPT_OUT: {
             if (strlen(val) + 1 > outlen || !val[0])
                 USAGE("--out: bad prefix");
             snprintf(out, outlen, "%s", val);
-        } else if (!strcmp(opt, "--seed")) {
+            break;
+        }
+        case SKC_SIM_OPT_SEED: {
             char *end;
             errno = 0;
             unsigned long long s = strtoull(val, &end, 0);
             if (!val[0] || *end || errno == ERANGE || val[0] == '-')
                 USAGE("--seed %s: expected a whole number 0 to 2^64-1", val);
             cfg->seed = (uint64_t)s;
-        } else if (!strcmp(opt, "--frames")) {
+            break;
+        }
+        case SKC_SIM_OPT_FRAMES: {
             if (num(val, &v) || v < 1 || v > 1e9 || v != floor(v))
                 USAGE("--frames %s: expected a whole number 1 to 1e9", val);
             cfg->frames = (size_t)v;
-        } else if (!strcmp(opt, "--rate")) {
+            break;
+        }
+        case SKC_SIM_OPT_RATE: {
             if (num(val, &v) || !(v > 0) || v > 1e5)
                 USAGE("--rate %s: expected Hz, above 0 and at most 1e5", val);
             cfg->rate_hz = v;
-        } else if (!strcmp(opt, "--file-rate")) {
+            break;
+        }
+        case SKC_SIM_OPT_FILE_RATE: {
             if (num(val, &v) || !(v > 0) || v > 1e5)
                 USAGE("--file-rate %s: expected Hz, above 0 and at most 1e5", val);
             cfg->file_rate_hz = v;
-        } else if (!strcmp(opt, "--scale")) {
+            break;
+        }
+        case SKC_SIM_OPT_SCALE: {
             if (num(val, &v) || !(v > 0))
                 USAGE("--scale %s: expected metres per unit, above 0", val);
             cfg->scale = v;
-        } else if (!strcmp(opt, "--placement")) {
+            break;
+        }
+        case SKC_SIM_OPT_PLACEMENT: {
             if (!strcmp(val, "random"))
                 cfg->random_placement = 1;
             else if (!strcmp(val, "nominal"))
                 cfg->random_placement = 0;
             else
                 USAGE("--placement %s: expected random or nominal", val);
-        } else if (!strcmp(opt, "--bones")) {
+            break;
+        }
+        case SKC_SIM_OPT_BONES: {
             if (strlen(val) >= sizeof cfg->bones || !val[0])
                 USAGE("--bones: bad list");
             snprintf(cfg->bones, sizeof cfg->bones, "%s", val);
-        } else if (!strcmp(opt, "--preset")) {
+            break;
+        }
+        case SKC_SIM_OPT_PRESET: {
             if (strcmp(val, "exact") && strcmp(val, "fob") && strcmp(val, "suit"))
                 USAGE("--preset %s: expected exact, fob or suit", val);
             snprintf(preset, sizeof preset, "%s", val);
-        } else if (!strcmp(opt, "--noise-pos")) {
+            break;
+        }
+        case SKC_SIM_OPT_NOISE_POS: {
             if (num(val, &v) || v < 0 || v > 1.0)
                 USAGE("--noise-pos %s: expected metres, 0 to 1", val);
             cfg->meas.pos_sigma_m = v;
             pos_given = 1;
-        } else if (!strcmp(opt, "--noise-rot")) {
+            break;
+        }
+        case SKC_SIM_OPT_NOISE_ROT: {
             if (num(val, &v) || v < 0 || v > 90.0)
                 USAGE("--noise-rot %s: expected degrees, 0 to 90", val);
             cfg->meas.rot_sigma_deg = v;
             rot_given = 1;
-        } else if (!strcmp(opt, "--quantize")) {
+            break;
+        }
+        case SKC_SIM_OPT_QUANTIZE: {
             if (num(val, &v) || v < 0 || v > 1e4)
                 USAGE("--quantize %s: expected full scale in inches (36, 72, 144) or 0", val);
             cfg->meas.quant_in = v;
             quant_given = 1;
-        } else if (!strcmp(opt, "--skin")) {
+            break;
+        }
+        case SKC_SIM_OPT_SKIN: {
             if (num(val, &v) || v < 0 || v > 100)
                 USAGE("--skin %s: expected millimetres, 0 to 100", val);
             cfg->skin_m = v * 1e-3;
             skin_given = 1;
-        } else if (!strcmp(opt, "--dropout")) {
+            break;
+        }
+        case SKC_SIM_OPT_DROPOUT: {
             if (num(val, &v) || v < 0 || v >= 1)
                 USAGE("--dropout %s: expected a probability, 0 to below 1", val);
             cfg->meas.dropout = v;
-        } else if (!strcmp(opt, "--transmitter")) {
+            break;
+        }
+        case SKC_SIM_OPT_TRANSMITTER: {
             if (vec3(val, cfg->transmitter))
                 USAGE("--transmitter %s: expected X,Y,Z in metres", val);
-        } else if (!strcmp(opt, "--hemisphere")) {
+            break;
+        }
+        case SKC_SIM_OPT_HEMISPHERE: {
             static const char *const hn[6] = {"+x", "-x", "+y", "-y", "+z", "-z"};
             int h = -1;
             for (int k = 0; k < 6; k++)
@@ -283,7 +316,9 @@ skc_status skc_sim_cli_parse(int argc, char **argv, struct skc_sim_config *cfg, 
                 cfg->meas.hemi[h / 2] = (h % 2) ? -1.0 : 1.0;
                 snprintf(cfg->hemi_name, sizeof cfg->hemi_name, "%s", hn[h]);
             }
-        } else if (!strcmp(opt, "--loose")) {
+            break;
+        }
+        case SKC_SIM_OPT_LOOSE: {
             char buf[128], *f[3];
             if (strlen(val) >= sizeof buf)
                 USAGE("--loose: too long");
@@ -296,7 +331,9 @@ skc_status skc_sim_cli_parse(int argc, char **argv, struct skc_sim_config *cfg, 
             snprintf(cfg->loose_driver, sizeof cfg->loose_driver, "%s", nf == 3 ? f[2] : "");
             cfg->loose_m = v * 1e-3;
             loose_given = 1;
-        } else if (!strcmp(opt, "--slip")) {
+            break;
+        }
+        case SKC_SIM_OPT_SLIP: {
             char buf[256], *f[4];
             if (cfg->nslips >= SKC_SIM_MAX_SLIPS)
                 USAGE("--slip: at most %d slips", SKC_SIM_MAX_SLIPS);
@@ -317,7 +354,9 @@ skc_status skc_sim_cli_parse(int argc, char **argv, struct skc_sim_config *cfg, 
             sp->shift_m = mm * 1e-3;
             sp->has_dir = nf == 4;
             cfg->nslips++;
-        } else if (!strcmp(opt, "--mount")) {
+            break;
+        }
+        case SKC_SIM_OPT_MOUNT: {
             char buf[256], *f[3];
             if (cfg->nmounts >= SKC_SIM_MAX_BODIES)
                 USAGE("--mount: too many");
@@ -333,10 +372,17 @@ skc_status skc_sim_cli_parse(int argc, char **argv, struct skc_sim_config *cfg, 
             snprintf(mp->sensor, sizeof mp->sensor, "%s", f[0]);
             mp->has_rot = nf == 3;
             cfg->nmounts++;
-        } else if (!strcmp(opt, "--stream")) {
+            break;
+        }
+        case SKC_SIM_OPT_STREAM: {
             USAGE("--stream is skelcal-sim's: it writes the configured take as a tracker sends it");
-        } else {
-            USAGE("%s: an option of the table the parser does not handle", opt);
+        }
+        case SKC_SIM_OPT_H_MOTION:
+        case SKC_SIM_OPT_GAP_1:
+        case SKC_SIM_OPT_H_TRACKER:
+        case SKC_SIM_OPT_GAP_2:
+        case SKC_SIM_N_OPTIONS:
+            USAGE("%s: an option of the table the parser does not handle", hit->name);
         }
     }
     if (!cfg->motion[0])
