@@ -11,7 +11,8 @@
 #include "skelcal/residual.h"
 #include "skelcal/stream.h"
 
-int skc_replay_meta(const char *path, struct skc_capture_meta *m, char *err, size_t errcap)
+enum skc_replay_meta_status skc_replay_meta(const char *path, struct skc_capture_meta *m,
+                                            char *err, size_t errcap)
 {
     static char text[8192];
     char meta[4200];
@@ -20,14 +21,15 @@ int skc_replay_meta(const char *path, struct skc_capture_meta *m, char *err, siz
     snprintf(meta, sizeof meta, "%s.meta", path);
     FILE *f = fopen(meta, "rb");
     if (!f)
-        return 0;
+        return SKC_META_NONE;
     fclose(f);
     if (skc_cli_slurp(meta, text, sizeof text, &len) != 0 ||
         skc_capture_meta_parse(text, len, m) != SKC_OK) {
         snprintf(err, errcap, "%s: not a capture description", meta);
-        return -1;
+        memset(m, 0, sizeof *m);
+        return SKC_META_BAD;
     }
-    return 1;
+    return SKC_META_READ;
 }
 
 void skc_replay_opts(const struct skc_capture_meta *m, struct skc_driver_opts *o)
@@ -193,11 +195,6 @@ skc_status skc_replay(const char *path, const struct skc_capture_meta *meta, con
 ** the final fit, in the child's frame (0-2) and in the parent's (3-5). A
 ** longer take halves the resolution (blocks merge in pairs) rather than
 ** running out of room. */
-#define LB_BLOCKS SKC_LOOKBACK_BLOCKS
-#define LB_MIN_SIDE_S SKC_LOOKBACK_MIN_SIDE_S
-#define LB_MIN_M SKC_LOOKBACK_MIN_M
-#define LB_AGREE SKC_LOOKBACK_AGREE
-#define LB_NAME SKC_LOOKBACK_NAME
 
 /* A step of sensor's joints: a slip at block (end < 0) or a transient over
 ** blocks [block, end); live >= 0: the live slip fit->slip.ev[live] located. */
@@ -210,9 +207,9 @@ struct lb_cand {
 static struct lookback {
     const struct skc_calib *fit;
     struct skc_calib *pass;
-    double t0[LB_BLOCKS];
-    float s[SKC_MAX_SENSORS][LB_BLOCKS][6];
-    uint16_t n[SKC_MAX_SENSORS][LB_BLOCKS];
+    double t0[SKC_LOOKBACK_BLOCKS];
+    float s[SKC_MAX_SENSORS][SKC_LOOKBACK_BLOCKS][6];
+    uint16_t n[SKC_MAX_SENSORS][SKC_LOOKBACK_BLOCKS];
     int nb, per, in_cur;
     /* the refit: cut times of each joint, the windows left out of its sums
     ** (transients: [out0, out1), found step out_of), its segments' sums */
@@ -257,12 +254,11 @@ static void lb_compact(void)
 /* Locating a live slip of sensor s: the sums of its joints over
 ** [t_lo, t_hi) in bins, bin 0 before the window [w_lo, w_hi), bin nbins + 1
 ** after it; the time of each bin's first frame. */
-#define LB_LOC_BINS SKC_LOOKBACK_LOCATE_BINS
 static struct locate {
     int sensor, nj, joints[SKC_SLIP_SEG_MAX], nbins;
     double t_lo, t_hi, w_lo, w_hi;
-    struct skc_pair bin[SKC_SLIP_SEG_MAX][LB_LOC_BINS + 2];
-    double first_s[LB_LOC_BINS + 2];
+    struct skc_pair bin[SKC_SLIP_SEG_MAX][SKC_LOOKBACK_LOCATE_BINS + 2];
+    double first_s[SKC_LOOKBACK_LOCATE_BINS + 2];
 } loc;
 
 static void lb_locate_frame(uint64_t pr, const struct skc_pose *pose, double t)
@@ -335,7 +331,7 @@ static void lb_frame(void *p, const struct skc_frame *f)
         return;
     }
     if (lb.nb == 0 || lb.in_cur == lb.per) {
-        if (lb.nb == LB_BLOCKS)
+        if (lb.nb == SKC_LOOKBACK_BLOCKS)
             lb_compact();
         lb.t0[lb.nb] = f->time_s;
         for (int i = 0; i < fit->n; i++) {
@@ -461,7 +457,7 @@ static double lb_mean(const struct lb_cand *c, int lo, int hi, double m[3])
 }
 
 /* Whether the mean of x over blocks [lo, hi) less ref lies along D by at
-** least LB_AGREE of |D|, stacked over the joints of the candidate. */
+** least SKC_LOOKBACK_AGREE of |D|, stacked over the joints of the candidate. */
 static int lb_holds(const struct lb_cand *c, int lo, int hi, const double ref[3], double sgn)
 {
     double m[3], along = 0, d2 = 0;
@@ -471,7 +467,7 @@ static int lb_holds(const struct lb_cand *c, int lo, int hi, const double ref[3]
         along += sgn * (m[a] - ref[a]) * c->D[a];
         d2 += c->D[a] * c->D[a];
     }
-    return along >= LB_AGREE * d2;
+    return along >= SKC_LOOKBACK_AGREE * d2;
 }
 
 /* The split of blocks [lo, hi), at least min_side blocks each side, that
@@ -515,13 +511,13 @@ static int lb_agree(int lo, int a, int b, int hi, struct lb_cand *c)
 {
     double step[SKC_SLIP_SEG_MAX][3], w[SKC_SLIP_SEG_MAX];
     double d2 = lb_step(lo, a, b, hi, c, step, w);
-    if (d2 < LB_MIN_M * LB_MIN_M)
+    if (d2 < SKC_LOOKBACK_MIN_M * SKC_LOOKBACK_MIN_M)
         return 0;
     for (int k = 0; k < c->n_joints; k++) {
         double e2 = 0;
         for (int x = 0; x < 3; x++)
             e2 += (step[k][x] - c->D[x]) * (step[k][x] - c->D[x]);
-        if (w[k] > 0 && e2 > LB_AGREE * LB_AGREE * d2)
+        if (w[k] > 0 && e2 > SKC_LOOKBACK_AGREE * SKC_LOOKBACK_AGREE * d2)
             return 0; /* not the same on every joint: not this body */
     }
     return 1;
@@ -557,7 +553,7 @@ static int lb_persist(int lo, int a, int b, int hi, const struct lb_cand *c)
 ** the same on every joint, persistent on both sides) or, failing that, a
 ** transient (that split is one of its ends, the best split of the side
 ** holding it the other; the inside persistently off the outside, the level
-** after within LB_AGREE of |D| of the level before). 1 when found, else 0. */
+** after within SKC_LOOKBACK_AGREE of |D| of the level before). 1 when found, else 0. */
 static int lb_best(int s, int lo, int hi, double min_side, struct lb_cand *c)
 {
     double g, g1, g2;
@@ -583,7 +579,7 @@ static int lb_best(int s, int lo, int hi, double min_side, struct lb_cand *c)
             r2 += (m1[x] - m0[x]) * (m1[x] - m0[x]);
             d2 += c->D[x] * c->D[x];
         }
-        if (r2 > LB_AGREE * LB_AGREE * d2)
+        if (r2 > SKC_LOOKBACK_AGREE * SKC_LOOKBACK_AGREE * d2)
             return 0; /* did not come back: two slips, each found on its own side */
         c->block = a;
         c->end = b;
@@ -606,7 +602,7 @@ static int lb_share(const struct lb_cand *a, const struct lb_cand *b)
 /* Binary segmentation: the strongest step in blocks [lo, hi), then each side
 ** (and a transient's inside). The body that slipped shows the step on all
 ** its joints, a neighbour on the one they share: the best must beat every
-** neighbour's claim at the same time by LB_NAME, or the sensor cannot be
+** neighbour's claim at the same time by SKC_LOOKBACK_NAME, or the sensor cannot be
 ** named and nothing is reported there. Two sensors with one joint between
 ** them never can be: either may have moved, and a posture-dependent error
 ** (field distortion, skin) steps alike when a joint is held at two angles:
@@ -637,7 +633,7 @@ static void lb_search(int lo, int hi, double min_side, struct lb_cand *found, in
         if (!lb_share(c, &other))
             continue;
         double d2 = lb_step(lo, at, end, hi, &other, step, w);
-        if (c->score < LB_NAME * sqrt(d2) * sqrt((double)other.n_joints) ||
+        if (c->score < SKC_LOOKBACK_NAME * sqrt(d2) * sqrt((double)other.n_joints) ||
             (c->n_joints == 1 && other.n_joints == 1))
             report = 0;
     }
@@ -651,7 +647,7 @@ static void lb_search(int lo, int hi, double min_side, struct lb_cand *found, in
         for (int k = 0; k < ev->n_joints; k++)
             for (int m = 0; m < c->n_joints; m++)
                 if (ev->joint[k] == c->joints[m] &&
-                    (fabs(ev->time_s - lb.t0[at]) < LB_MIN_SIDE_S || c->end >= 0))
+                    (fabs(ev->time_s - lb.t0[at]) < SKC_LOOKBACK_MIN_SIDE_S || c->end >= 0))
                     report = 0;
     }
     for (int f = 0; f < *n_found; f++)
@@ -884,7 +880,7 @@ static int lb_relocate(const char *path, const struct skc_capture_meta *meta,
         loc.t_hi = t_hi;
         loc.w_lo = t_lo;
         loc.w_hi = latest + 1e-9;
-        loc.nbins = LB_LOC_BINS;
+        loc.nbins = SKC_LOOKBACK_LOCATE_BINS;
         double at = lb_locate_pass(path, meta, format, opts, names, n_names, rate_hz, latest,
                                    after, D, err, errcap, &failed);
         if (failed)
@@ -892,7 +888,7 @@ static int lb_relocate(const char *path, const struct skc_capture_meta *meta,
         if (isnan(at))
             continue;
         /* frame by frame: the coarse bins on either side of the best */
-        double w = (loc.w_hi - loc.w_lo) / LB_LOC_BINS;
+        double w = (loc.w_hi - loc.w_lo) / SKC_LOOKBACK_LOCATE_BINS;
         loc.w_lo = at - w > t_lo ? at - w : t_lo;
         loc.w_hi = at + w < latest + 1e-9 ? at + w : latest + 1e-9;
         double fine = lb_locate_pass(path, meta, format, opts, names, n_names, rate_hz, latest,
@@ -974,7 +970,8 @@ int skc_replay_lookback(const char *path, const struct skc_capture_meta *meta,
     if (lb.nb < 2)
         return 0;
     double span = lb.t0[lb.nb - 1] - lb.t0[0];
-    double min_side = span > 0 ? LB_MIN_SIDE_S * (double)(lb.nb - 1) / span : (double)lb.nb;
+    double min_side =
+        span > 0 ? SKC_LOOKBACK_MIN_SIDE_S * (double)(lb.nb - 1) / span : (double)lb.nb;
     static struct lb_cand found[SKC_MAX_SLIPS];
     int n_found = 0;
     lb_search(0, lb.nb, min_side, found, &n_found);

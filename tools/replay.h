@@ -35,9 +35,11 @@ struct skc_replay_out {
 void skc_replay_stats_frame(struct skc_replay_out *o, const struct skc_calib *fit,
                             const struct skc_calib *pass, double time_s);
 
-/* A raw capture's description, path.meta: 1 read into *m, 0 there is none
-** (*m zeroed), -1 unreadable or malformed (one line in err). */
-int skc_replay_meta(const char *path, struct skc_capture_meta *m, char *err, size_t errcap);
+/* A raw capture's description, path.meta: read into *m, none there (*m
+** zeroed), or unreadable or malformed (*m zeroed, one line in err). */
+enum skc_replay_meta_status { SKC_META_NONE, SKC_META_READ, SKC_META_BAD };
+enum skc_replay_meta_status skc_replay_meta(const char *path, struct skc_capture_meta *m,
+                                            char *err, size_t errcap);
 
 /* The parser options of a capture: what its live pass learned at start-up
 ** (scale, FOB addresses, sensor count), never guessed again. */

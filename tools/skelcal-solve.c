@@ -184,14 +184,14 @@ static int merge_take(struct skc_calib *cal, const char *path, const char *forma
     int ck = read_checkpoint(path, &len);
     if (ck != 0)
         return ck < 0 ? 1 : merge_checkpoint(cal, path, len);
-    int have = skc_replay_meta(path, &m, err, sizeof err);
-    if (have < 0) {
+    enum skc_replay_meta_status have = skc_replay_meta(path, &m, err, sizeof err);
+    if (have == SKC_META_BAD) {
         fprintf(stderr, "skelcal-solve: %s\n", err);
         return 1;
     }
-    if (have && !same_tracker(path, m.tracker))
+    if (have == SKC_META_READ && !same_tracker(path, m.tracker))
         return 2;
-    const char *fmt = have && m.tracker[0] ? m.tracker : ends_with(path, ".csv") ? "csv" : format;
+    const char *fmt = have == SKC_META_READ && m.tracker[0] ? m.tracker : ends_with(path, ".csv") ? "csv" : format;
     if (!strcmp(fmt, "checkpoint")) {
         fprintf(stderr, "skelcal-solve: --merge: say --format for %s (csv, fob, fastrak, liberty): "
                         "it has no .meta\n", path);
@@ -392,11 +392,12 @@ int main(int argc, char **argv)
     ** what the live pass learned decodes and stamps it here alike */
     static struct skc_capture_meta cap;
     char merr[4400];
-    int have_meta = skc_replay_meta(input, &cap, merr, sizeof merr);
-    if (have_meta < 0) {
+    enum skc_replay_meta_status meta_st = skc_replay_meta(input, &cap, merr, sizeof merr);
+    if (meta_st == SKC_META_BAD) {
         fprintf(stderr, "skelcal-solve: %s\n", merr);
         return 1;
     }
+    int have_meta = meta_st == SKC_META_READ;
     if (have_meta && !same_tracker(input, cap.tracker))
         return 2;
     if (first_ckpt)

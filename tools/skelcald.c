@@ -848,9 +848,9 @@ static int look_back(void)
         return 0;
     static struct skc_capture_meta m;
     char err[4400];
-    int rc = skc_replay_meta(d.o.capture, &m, err, sizeof err);
-    if (rc <= 0) {
-        if (rc == 0)
+    enum skc_replay_meta_status rc = skc_replay_meta(d.o.capture, &m, err, sizeof err);
+    if (rc != SKC_META_READ) {
+        if (rc == SKC_META_NONE)
             snprintf(err, sizeof err, "%s.meta: missing", d.o.capture);
         event_simple("warning", "what", "no look-back over the take", "why", err);
         return -1;
@@ -920,8 +920,8 @@ static int write_outputs(const char *argv0)
     ** port may since have been reset by a hang-up and forgotten it */
     static struct skc_capture_meta m;
     char err[4400];
-    int rc = skc_replay_meta(d.o.capture, &m, err, sizeof err);
-    if (rc == 0)
+    enum skc_replay_meta_status have = skc_replay_meta(d.o.capture, &m, err, sizeof err);
+    if (have == SKC_META_NONE)
         snprintf(err, sizeof err, "%s.meta: missing", d.o.capture);
     static char names_buf[2048];
     const char *names[SKC_MAX_SENSORS];
@@ -929,11 +929,10 @@ static int write_outputs(const char *argv0)
                           SKC_MAX_SENSORS);
     struct skc_driver_opts dopt;
     skc_replay_opts(&m, &dopt);
-    if (rc > 0)
+    int rc = -1;
+    if (have == SKC_META_READ)
         rc = skc_replay(d.o.capture, &m, m.tracker, &dopt, names, n > 0 ? n : 0, m.rate_hz,
                         d.o.skeleton ? &skel : &cal, &ro, err, sizeof err);
-    else
-        rc = -1;
     if (rc == 0 && d.o.bvh && ro.bvh_frames == 0)
         rc = -1, snprintf(err, sizeof err, "%s: no frame for the BVH", d.o.capture);
     if (rc != 0) {
@@ -1153,10 +1152,10 @@ static void resume_capture(void)
     struct stat sb;
     if (stat(d.o.capture, &sb) != 0 || sb.st_size == 0)
         return;
-    int have = skc_replay_meta(d.o.capture, &d.meta, err, sizeof err);
-    if (have <= 0 || strcmp(d.meta.tracker, d.o.tracker) != 0) {
+    enum skc_replay_meta_status have = skc_replay_meta(d.o.capture, &d.meta, err, sizeof err);
+    if (have != SKC_META_READ || strcmp(d.meta.tracker, d.o.tracker) != 0) {
         memset(&d.meta, 0, sizeof d.meta);
-        event_simple("warning", "what", have < 0 ? err : "no .meta of this tracker: the "
+        event_simple("warning", "what", have == SKC_META_BAD ? err : "no .meta of this tracker: the "
                      "capture is not read again", "path", d.o.capture);
         return;
     }
