@@ -185,3 +185,19 @@ void synth_name_all(struct skc_calib *c, int m)
             return; /* the caller's assertions will say so */
     }
 }
+
+skc_status synth_feed(struct synth *s, struct skc_calib *c, int frames, int bad_frame)
+{
+    static struct skc_frame f;
+    for (int k = 0; k < frames; k++) {
+        synth_samples(s, k / 60.0, f.sample);
+        f.time_s = k / 60.0;
+        f.present = ((uint64_t)1 << s->m) - 1;
+        if (k == bad_frame)
+            f.sample[1].q[0] = (double)NAN;
+        skc_status st = skc_calib_add_frame(c, &f);
+        if (st != SKC_OK)
+            return st;
+    }
+    return SKC_OK;
+}

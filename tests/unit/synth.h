@@ -10,6 +10,7 @@
 #include <stdint.h>
 
 #include "skelcal/config.h"
+#include "skelcal/error.h"
 #include "skelcal/pair.h"
 #include "skelcal/pose.h"
 #include "skelcal/sample.h"
@@ -66,5 +67,10 @@ void synth_pair_frame(struct synth *s, double t, struct skc_pair *p, struct skc_
 /* Sensors b0, b1, ... b(m-1) named in a calibrator, in that order. */
 struct skc_calib;
 void synth_name_all(struct skc_calib *c, int m);
+
+/* frames frames of s at 60 Hz from t = 0 into c, every sensor present;
+** frame bad_frame (-1: none) with one bad sample (sensor 1's quaternion NaN).
+** SKC_OK, or the first status skc_calib_add_frame returned otherwise. */
+skc_status synth_feed(struct synth *s, struct skc_calib *c, int frames, int bad_frame);
 
 #endif

@@ -23,13 +23,7 @@ static char *export_synthetic(struct synth *s, int nf, double scale, size_t *len
     synth_name_all(&cal, s->m);
     assert_int_equal(cal.n, s->m);
     assert_int_equal(skc_calib_set_root(&cal, 0), SKC_OK);
-    struct skc_frame f;
-    for (int k = 0; k < nf; k++) {
-        synth_samples(s, k / 60.0, f.sample);
-        f.time_s = k / 60.0;
-        f.present = ((uint64_t)1 << s->m) - 1;
-        assert_int_equal(skc_calib_add_frame(&cal, &f), SKC_OK);
-    }
+    assert_int_equal(synth_feed(s, &cal, nf, -1), SKC_OK);
     assert_int_equal(skc_calib_solve(&cal), SKC_OK);
     char *buf = NULL;
     FILE *out = open_memstream(&buf, len);

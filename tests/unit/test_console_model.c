@@ -62,14 +62,8 @@ static void test_rows_from_the_writer(void **state)
     skc_calib_init(&c, SKC_HIER_INFER);
     synth_name_all(&c, 4);
     assert_int_equal(skc_calib_set_root(&c, 0), SKC_OK);
-    struct skc_frame fr;
     /* few frames: some joints not done yet, so bars are partly full */
-    for (int k = 0; k < 90; k++) {
-        synth_samples(&sy, k / 60.0, fr.sample);
-        fr.time_s = k / 60.0;
-        fr.present = 15;
-        assert_int_equal(skc_calib_add_frame(&c, &fr), SKC_OK);
-    }
+    assert_int_equal(synth_feed(&sy, &c, 90, -1), SKC_OK);
     assert_int_equal(skc_calib_solve(&c), SKC_OK);
     struct skc_watch w;
     /* a threshold below the first joint's sigma, so some bars are partial */

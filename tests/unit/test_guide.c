@@ -110,15 +110,7 @@ static void test_console_events(void **state)
     assert_int_equal(skc_calib_set_root(&c, 0), SKC_OK);
     struct skc_watch w;
     skc_watch_init(&w, 0);
-    struct skc_frame f;
-    for (int k = 0; k < 600; k++) {
-        synth_samples(&s, k / 60.0, f.sample);
-        f.time_s = k / 60.0;
-        f.present = 7;
-        if (k == 300)
-            f.sample[1].q[0] = NAN; /* one bad sample */
-        assert_int_equal(skc_calib_add_frame(&c, &f), SKC_OK);
-    }
+    assert_int_equal(synth_feed(&s, &c, 600, 300), SKC_OK); /* one bad sample */
     assert_int_equal(skc_calib_solve(&c), SKC_OK);
     struct test_lines ls = {"", 0};
     int n = skc_console_events(&w, &c, 0, test_collect, &ls);

@@ -108,13 +108,7 @@ static void solve(struct synth *s, int nf)
     assert_int_equal(cal.n, s->m);
     for (int i = 1; i < s->m; i++)
         assert_int_equal(skc_calib_set_parent(&cal, i, s->parent[i]), SKC_OK);
-    struct skc_frame f;
-    for (int k = 0; k < nf; k++) {
-        synth_samples(s, k / 60.0, f.sample);
-        f.time_s = k / 60.0;
-        f.present = ((uint64_t)1 << s->m) - 1;
-        assert_int_equal(skc_calib_add_frame(&cal, &f), SKC_OK);
-    }
+    assert_int_equal(synth_feed(s, &cal, nf, -1), SKC_OK);
     assert_int_equal(skc_calib_solve(&cal), SKC_OK);
 }
 

@@ -131,15 +131,7 @@ static void test_calibrator_events(void **state)
     assert_int_equal(skc_calib_set_root(&c, 0), SKC_OK);
     struct skc_watch w;
     skc_watch_init(&w, 0);
-    struct skc_frame fr;
-    for (int k = 0; k < 600; k++) {
-        synth_samples(&s, k / 60.0, fr.sample);
-        fr.time_s = k / 60.0;
-        fr.present = 7;
-        if (k == 300)
-            fr.sample[1].q[0] = NAN;
-        assert_int_equal(skc_calib_add_frame(&c, &fr), SKC_OK);
-    }
+    assert_int_equal(synth_feed(&s, &c, 600, 300), SKC_OK);
     assert_int_equal(skc_calib_solve(&c), SKC_OK);
     static struct test_lines ls;
     int n = skc_console_events(&w, &c, 1797249600.0, test_collect, &ls);
