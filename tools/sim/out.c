@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "skelcal/pose.h"
+#include "skelcal/report.h"
 #include "skelcal/rot.h"
 
 int skc_sim_fmt_double(char *buf, size_t n, double x)
@@ -111,17 +112,27 @@ static void jvec(FILE *f, const double v[3])
 
 static void jstr(FILE *f, const char *s)
 {
-    fputc('"', f);
-    for (; *s; s++) {
-        unsigned char ch = (unsigned char)*s;
-        if (ch == '"' || ch == '\\')
-            fprintf(f, "\\%c", ch);
-        else if (ch < 0x20)
-            fprintf(f, "\\u%04x", ch);
-        else
-            fputc(ch, f);
-    }
-    fputc('"', f);
+    skc_report_json_str(f, s);
+}
+
+/* A member of an object whose members are one a line at indent ind plus
+** four spaces: the comma before all but the first, the name, ": ". */
+static void jkey(FILE *f, int first, const char *ind, const char *name)
+{
+    fprintf(f, "%s\n%s    ", first ? "" : ",", ind);
+    jstr(f, name);
+    fputs(": ", f);
+}
+
+/* A joint's truth, its closing brace left to the caller. */
+static void jjoint(FILE *f, const char *parent, const struct skc_sim_joint_truth *jt)
+{
+    fprintf(f, "{\"parent\": ");
+    jstr(f, parent);
+    fprintf(f, ", \"c_child_m\": ");
+    jvec(f, jt->c_child);
+    fprintf(f, ", \"c_parent_m\": ");
+    jvec(f, jt->c_parent);
 }
 
 static size_t slip_frame(const struct skc_sim *sim, double T)
@@ -158,14 +169,8 @@ static void write_slip(const struct skc_sim *sim, FILE *f, int s, const char *in
             continue;
         struct skc_sim_joint_truth jt;
         skc_sim_joint_at(sim, i, sl->time_s, &jt);
-        fprintf(f, "%s\n%s    ", first ? "" : ",", ind);
-        jstr(f, rig->b[i].name);
-        fprintf(f, ": {\"parent\": ");
-        jstr(f, rig->b[rig->b[i].parent].name);
-        fprintf(f, ", \"c_child_m\": ");
-        jvec(f, jt.c_child);
-        fprintf(f, ", \"c_parent_m\": ");
-        jvec(f, jt.c_parent);
+        jkey(f, first, ind, rig->b[i].name);
+        jjoint(f, rig->b[rig->b[i].parent].name, &jt);
         fputc('}', f);
         first = 0;
     }
@@ -203,9 +208,7 @@ skc_status skc_sim_write_truth(const struct skc_sim *sim, FILE *f)
 
     fprintf(f, ",\n  \"parents\": {");
     for (int i = 0; i < n; i++) {
-        fprintf(f, "%s\n    ", i ? "," : "");
-        jstr(f, rig->b[i].name);
-        fputs(": ", f);
+        jkey(f, i == 0, "", rig->b[i].name);
         if (rig->b[i].parent < 0)
             fputs("null", f);
         else
@@ -219,15 +222,9 @@ skc_status skc_sim_write_truth(const struct skc_sim *sim, FILE *f)
             continue;
         struct skc_sim_joint_truth jt;
         skc_sim_joint_at(sim, i, -1.0, &jt);
-        fprintf(f, "%s\n    ", first ? "" : ",");
+        jkey(f, first, "", b->name);
         first = 0;
-        jstr(f, b->name);
-        fprintf(f, ": {\"parent\": ");
-        jstr(f, rig->b[b->parent].name);
-        fprintf(f, ", \"c_child_m\": ");
-        jvec(f, jt.c_child);
-        fprintf(f, ", \"c_parent_m\": ");
-        jvec(f, jt.c_parent);
+        jjoint(f, rig->b[b->parent].name, &jt);
         fprintf(f, ",\n      \"hinge\": %s, \"dof\": %d", b->hinge ? "true" : "false", b->dof);
         if (b->hinge) {
             fprintf(f, ", \"axis_child\": ");
@@ -245,9 +242,8 @@ skc_status skc_sim_write_truth(const struct skc_sim *sim, FILE *f)
     }
     fprintf(f, "\n  },\n  \"limbs\": {");
     for (int i = 0; i < n; i++) {
-        fprintf(f, "%s\n    ", i ? "," : "");
-        jstr(f, rig->b[i].name);
-        fputs(": [", f);
+        jkey(f, i == 0, "", rig->b[i].name);
+        fputc('[', f);
         int m = 0;
         for (int j = 0; j < n; j++) {
             if (rig->b[j].parent != i)
@@ -276,9 +272,7 @@ skc_status skc_sim_write_truth(const struct skc_sim *sim, FILE *f)
     }
     fprintf(f, "\n  },\n  \"placements\": {");
     for (int i = 0; i < n; i++) {
-        fprintf(f, "%s\n    ", i ? "," : "");
-        jstr(f, rig->b[i].name);
-        fputs(": ", f);
+        jkey(f, i == 0, "", rig->b[i].name);
         if (rig->b[i].parent < 0) {
             fputs("null", f);
         } else {
@@ -292,9 +286,8 @@ skc_status skc_sim_write_truth(const struct skc_sim *sim, FILE *f)
     for (int i = 0; i < n; i++) {
         double q[4];
         skc_matrix_to_quat(rig->b[i].mount_R, q);
-        fprintf(f, "%s\n    ", i ? "," : "");
-        jstr(f, rig->b[i].name);
-        fprintf(f, ": {\"bone_m\": ");
+        jkey(f, i == 0, "", rig->b[i].name);
+        fprintf(f, "{\"bone_m\": ");
         jvec(f, rig->b[i].mount_p);
         fprintf(f, ", \"q_bone_sensor\": [");
         for (int k = 0; k < 4; k++) {
