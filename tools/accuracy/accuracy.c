@@ -610,33 +610,21 @@ static void hierarchy_rows(void)
 {
     section("hierarchy rules, in process (sim -> calibrator sums; not the chain): plain MST "
             "vs motion-weighted evidence + sensor floors");
+    /* the simulator's --model, --motion, --preset and, when not NULL, --loose */
     struct cond {
-        const char *label;
-        const char *args[12];
+        const char *label, *model, *motion, *preset, *loose;
     };
     static const struct cond conds[] = {
-        {"exercise, suit (pelvis loose 15 mm)",
-         {"--model", "human", "--motion", "exercise", "--preset", "suit", NULL}},
-        {"exercise, pelvis loose 45 mm",
-         {"--model", "human", "--motion", "exercise", "--preset", "suit", "--loose", "pelvis:45", NULL}},
-        {"exercise, pelvis loose 60 mm",
-         {"--model", "human", "--motion", "exercise", "--preset", "suit", "--loose", "pelvis:60", NULL}},
-        {"exercise, pelvis loose 80 mm",
-         {"--model", "human", "--motion", "exercise", "--preset", "suit", "--loose", "pelvis:80", NULL}},
-        {"exercise, chest loose 45 mm",
-         {"--model", "human", "--motion", "exercise", "--preset", "suit", "--loose",
-          "chest:45:l_upperarm", NULL}},
-        {"walk, suit (pelvis loose 15 mm)",
-         {"--model", "human", "--motion", "walk", "--preset", "suit", NULL}},
-        {"walk, pelvis loose 60 mm",
-         {"--model", "human", "--motion", "walk", "--preset", "suit", "--loose", "pelvis:60", NULL}},
-        {"walk, pelvis loose 70 mm",
-         {"--model", "human", "--motion", "walk", "--preset", "suit", "--loose", "pelvis:70", NULL}},
-        {"walk, left thigh loose 45 mm",
-         {"--model", "human", "--motion", "walk", "--preset", "suit", "--loose",
-          "l_thigh:45:l_shank", NULL}},
-        {"linkage walk, fob",
-         {"--model", "linkage", "--motion", "walk", "--preset", "fob", NULL}},
+        {"exercise, suit (pelvis loose 15 mm)", "human", "exercise", "suit", NULL},
+        {"exercise, pelvis loose 45 mm", "human", "exercise", "suit", "pelvis:45"},
+        {"exercise, pelvis loose 60 mm", "human", "exercise", "suit", "pelvis:60"},
+        {"exercise, pelvis loose 80 mm", "human", "exercise", "suit", "pelvis:80"},
+        {"exercise, chest loose 45 mm", "human", "exercise", "suit", "chest:45:l_upperarm"},
+        {"walk, suit (pelvis loose 15 mm)", "human", "walk", "suit", NULL},
+        {"walk, pelvis loose 60 mm", "human", "walk", "suit", "pelvis:60"},
+        {"walk, pelvis loose 70 mm", "human", "walk", "suit", "pelvis:70"},
+        {"walk, left thigh loose 45 mm", "human", "walk", "suit", "l_thigh:45:l_shank"},
+        {"linkage walk, fob", "linkage", "walk", "fob", NULL},
     };
     printf("  seeds %d-%d (the rule was chosen on seeds 1001-1020 and checked on 2001-2030)\n",
            hier_from, hier_to);
@@ -647,12 +635,10 @@ static void hierarchy_rows(void)
         char why[256] = "";
         double t0 = skc_accuracy_now();
         for (int s = hier_from; s <= hier_to; s++) {
-            const char *args[16];
-            int k = 0;
-            while (conds[c].args[k] && k < 12) {
-                args[k] = conds[c].args[k];
-                k++;
-            }
+            const struct cond *cd = &conds[c];
+            const char *args[16] = {"--model", cd->model, "--motion", cd->motion, "--preset",
+                                    cd->preset, "--loose", cd->loose};
+            int k = cd->loose ? 8 : 6;
             char seed[16];
             snprintf(seed, sizeof seed, "%d", s);
             args[k++] = "--seed";
