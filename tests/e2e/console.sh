@@ -34,12 +34,7 @@ take() {
         --exit-on-hangup --retries 3 >"$tmp/daemon.out" 2>"$tmp/daemon.err" &
     d_pid=$!
     pids="$pids $d_pid"
-    i=0
-    while [ ! -S "$sock" ]; do
-        i=$((i + 1))
-        [ $i -gt 100 ] && fail "no status socket"
-        sleep 0.05
-    done
+    wait_socket "$sock"
     : >"$tmp/status.log"
     if command -v nc >/dev/null 2>&1; then
         nc -U "$sock" >"$tmp/status.log" &

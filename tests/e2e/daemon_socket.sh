@@ -12,12 +12,7 @@ start_rig "$tmp/tty" --tracker liberty --rate 100 tests/data/real/ktk_walk.csv
     --bvh "$tmp/take.bvh" --residuals "$tmp/res.csv" --exit-on-hangup --retries 3 &
 d_pid=$!
 pids="$pids $d_pid"
-i=0
-while [ ! -S "$tmp/status.sock" ]; do
-    i=$((i + 1))
-    [ $i -gt 100 ] && fail "no status socket"
-    sleep 0.05
-done
+wait_socket "$tmp/status.sock"
 nc -U "$tmp/status.sock" >"$tmp/client.log" &
 nc_pid=$!
 pids="$pids $nc_pid"

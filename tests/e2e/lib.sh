@@ -59,6 +59,17 @@ wait_line() {
     done
 }
 
+# wait_socket PATH: wait until PATH is a socket (a daemon's --status
+# unix:PATH); fails after 5 s
+wait_socket() {
+    i=0
+    while [ ! -S "$1" ]; do
+        i=$((i + 1))
+        [ $i -gt 100 ] && fail "no status socket"
+        sleep 0.05
+    done
+}
+
 # field EVENT KEY FILE: the value of KEY on the last line of EVENT
 field() {
     grep "event=$1 " "$3" | tail -n 1 | tr ' ' '\n' | sed -n "s/^$2=//p" | tr -d '"'
