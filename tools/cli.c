@@ -416,6 +416,26 @@ void skc_cli_unused(const struct skc_stream *s, struct skc_unused *u)
     u->bad_records = ds.bad_records;
 }
 
+volatile sig_atomic_t skc_cli_stop;
+
+static void on_stop(int sig)
+{
+    skc_cli_stop = sig;
+}
+
+void skc_cli_catch_stop(int hangup)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_stop;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    if (hangup)
+        sigaction(SIGHUP, &sa, NULL);
+    signal(SIGPIPE, SIG_IGN);
+}
+
 double skc_cli_mono_s(void)
 {
     struct timespec ts;

@@ -2,6 +2,7 @@
 #ifndef SKELCAL_TOOLS_CLI_H
 #define SKELCAL_TOOLS_CLI_H
 
+#include <signal.h>
 #include <stddef.h>
 #include <stdio.h>
 
@@ -104,5 +105,11 @@ void skc_cli_out_abort(struct skc_cli_out *o);
 /* Seconds on CLOCK_MONOTONIC: the programs' pacing and timeouts (never a take's
 ** time, which the stream keeps). */
 double skc_cli_mono_s(void);
+
+/* A program's stop: SIGINT and SIGTERM (and SIGHUP when hangup) set
+** skc_cli_stop to the signal's number, for its loops to end at the next
+** turn; SIGPIPE is ignored (a reader gone is a failed write, not an end). */
+extern volatile sig_atomic_t skc_cli_stop;
+void skc_cli_catch_stop(int hangup);
 
 #endif

@@ -50,12 +50,6 @@ static char usage[4096]; /* usage_head, the option table, usage_tail */
 static const struct skc_opt_prog cmdline = {
     "skelcal-console", usage_head, usage_tail, "one SOURCE only", usage, sizeof usage};
 
-static volatile sig_atomic_t stop_flag;
-static void on_signal(int sig)
-{
-    (void)sig;
-    stop_flag = 1;
-}
 
 /* ---- the input ------------------------------------------------------------ */
 
@@ -243,14 +237,7 @@ int main(int argc, char **argv)
     con_model_init(&model, in ? in : "stdin");
 
     setlocale(LC_ALL, "");
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-    sigaction(SIGHUP, &sa, NULL);
-    signal(SIGPIPE, SIG_IGN);
+    skc_cli_catch_stop(1);
 
     const char *term = getenv("TERM"), *no_color = getenv("NO_COLOR");
     if (!plain && (!isatty(1) || !term || !*term || strcmp(term, "dumb") == 0))
@@ -270,7 +257,7 @@ int main(int argc, char **argv)
 
     int rc = 0, dirty = 1;
     double last_draw = 0;
-    while (!stop_flag) {
+    while (!skc_cli_stop) {
         double now = skc_cli_mono_s();
         int opened = source_open(now);
         if (opened < 0) {
@@ -304,7 +291,7 @@ int main(int argc, char **argv)
                 int got = source_read();
                 if (got < 0) {
                     rc = 1;
-                    stop_flag = 1;
+                    skc_cli_stop = 1;
                     break;
                 }
                 if (!got)
@@ -318,7 +305,7 @@ int main(int argc, char **argv)
             int c;
             while ((c = con_view_key()) >= 0) {
                 if (c == 'q' || c == 'Q')
-                    stop_flag = 1;
+                    skc_cli_stop = 1;
                 else if (c == 'a' || c == 'A' || c == ' ')
                     dirty |= con_model_ack(&model);
                 else if (c == 'R')

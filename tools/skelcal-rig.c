@@ -222,16 +222,10 @@ static struct skc_driver_opts dopts;
 static const struct skc_driver *drv;
 static struct pty pt = {-1, -1, ""};
 static int streaming, points;
-static volatile sig_atomic_t stop_flag; /* the signal that asked us to stop */
 /* The last sign of a host: a byte from it, a byte of ours read, or nothing
 ** left for it to read while streaming (skc_cli_mono_s()). */
 static double last_activity;
 static uint64_t consumed; /* bytes of ours the reader has read */
-
-static void on_signal(int sig)
-{
-    stop_flag = sig;
-}
 
 /* Bytes waiting to go out. */
 static uint8_t outq[1 << 16];
@@ -334,7 +328,7 @@ static void pump(double t_until)
         if (read_now > consumed || (streaming && pending == 0))
             last_activity = skc_cli_mono_s();
         consumed = read_now;
-    } while (!stop_flag && skc_cli_mono_s() < t_until);
+    } while (!skc_cli_stop && skc_cli_mono_s() < t_until);
 }
 
 /* No sign of a host for timeout s (0: never): 1 after one line saying so. */
@@ -560,12 +554,7 @@ int main(int argc, char **argv)
         return 1;
     }
 
-    signal(SIGPIPE, SIG_IGN);
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
+    skc_cli_catch_stop(0); /* skc_cli_stop: the signal that asked us to stop */
     if (pty_open(&pt, link) != 0)
         return 1;
     printf("%s\n", pt.path);
@@ -578,7 +567,7 @@ int main(int argc, char **argv)
     uint64_t sent_records = 0;
     double t_stream = -1.0, t0_take = raw ? 0.0 : frames[0].t;
     size_t raw_chunk = (size_t)fmax(1.0, baud / 10.0 / 100.0); /* 10 ms of line time */
-    while (!stop_flag && (raw ? next_byte < data_len : next_frame < n_frames)) {
+    while (!skc_cli_stop && (raw ? next_byte < data_len : next_frame < n_frames)) {
         if ((idle = given_up(idle_timeout)) != 0)
             break;
         if (!streaming && !points) {
@@ -723,7 +712,7 @@ int main(int argc, char **argv)
     }
     /* done: wait until the reader has everything, then hang up */
     double give_up = skc_cli_mono_s() + 60.0;
-    while (!idle && !stop_flag && (outq_len || unread(&pt)) && skc_cli_mono_s() < give_up) {
+    while (!idle && !skc_cli_stop && (outq_len || unread(&pt)) && skc_cli_mono_s() < give_up) {
         pump(skc_cli_mono_s() + 0.02);
         idle = given_up(idle_timeout);
     }
@@ -749,9 +738,9 @@ int main(int argc, char **argv)
     ** same signal after cleaning up, as the shell and a supervisor expect
     ** (status 128 + N), rather than report success. */
     int played = raw ? next_byte >= data_len : next_frame >= n_frames;
-    if (stop_flag && (!played || left)) {
-        signal(stop_flag, SIG_DFL);
-        raise(stop_flag);
+    if (skc_cli_stop && (!played || left)) {
+        signal(skc_cli_stop, SIG_DFL);
+        raise(skc_cli_stop);
     }
     return idle ? 3 : left ? 1 : 0;
 }

@@ -58,13 +58,6 @@ static char usage[8192]; /* usage_head, the option table, usage_tail */
 static const struct skc_opt_prog cmdline = {
     "skelcald", usage_head, usage_tail, "options only, no argument", usage, sizeof usage};
 
-static volatile sig_atomic_t stop_flag;
-
-static void on_signal(int sig)
-{
-    (void)sig;
-    stop_flag = 1;
-}
 
 static double wall_s(void)
 {
@@ -242,7 +235,7 @@ static int start_tracker(char *why, size_t cap)
         snprintf(why, cap, "unknown tracker %s", d.o.tracker);
         return -1;
     }
-    for (int step = 0; step < 256 && !stop_flag; step++) {
+    for (int step = 0; step < 256 && !skc_cli_stop; step++) {
         struct skc_cmd cmd;
         memset(&cmd, 0, sizeof cmd);
         enum skc_step st = skc_parser_start(&stream.parser, reply, reply_len, &cmd);
@@ -265,14 +258,14 @@ static int start_tracker(char *why, size_t cap)
         if (!want) {
             /* a pause, not a reply: bytes arriving now (the stream, once it
             ** is started) are left for the main loop */
-            while (!stop_flag && skc_cli_mono_s() < deadline) {
+            while (!skc_cli_stop && skc_cli_mono_s() < deadline) {
                 double left = deadline - skc_cli_mono_s();
                 struct timespec ts = {0, (long)(fmin(left, 0.05) * 1e9)};
                 nanosleep(&ts, NULL);
             }
             continue;
         }
-        while (!stop_flag) {
+        while (!skc_cli_stop) {
             double left = deadline - skc_cli_mono_s();
             if (left <= 0.0 || (want && reply_len >= want))
                 break;
@@ -1257,13 +1250,7 @@ int main(int argc, char **argv)
     int rc = parse_args(argc, argv, &d.o);
     if (rc)
         return rc;
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-    signal(SIGPIPE, SIG_IGN);
+    skc_cli_catch_stop(0);
     if (status_open(d.o.status) != 0)
         return 1;
     time_t now_wall = time(NULL);
@@ -1282,7 +1269,7 @@ int main(int argc, char **argv)
 
     int exit_code = 0;
     static uint8_t buf[8192];
-    while (!stop_flag) {
+    while (!skc_cli_stop) {
         double now = skc_cli_mono_s();
         if (!d.up && now >= d.next_retry) {
             if (d.o.retries >= 0 && d.failures > d.o.retries) {
