@@ -11,29 +11,37 @@ void skc_framer_init(struct skc_framer *fr, int by_time, uint64_t expected)
     fr->expected = expected;
 }
 
+/* The time most of the open frame's stamped records carry (*votes of the *n
+** stamped ones; NAN: none stamped). */
+static double common_time(const struct skc_frame *f, unsigned *votes, unsigned *n)
+{
+    double t = (double)NAN;
+    *votes = *n = 0;
+    for (unsigned i = 0; i < SKC_MAX_SENSORS; i++) {
+        if (!(f->present >> i & 1u) || isnan(f->sample[i].time_s))
+            continue;
+        ++*n;
+        unsigned v = 0;
+        for (unsigned k = 0; k < SKC_MAX_SENSORS; k++)
+            v += (f->present >> k & 1u) && f->sample[k].time_s == f->sample[i].time_s;
+        if (v > *votes) {
+            *votes = v;
+            t = f->sample[i].time_s;
+        }
+    }
+    return t;
+}
+
 /* Trackers whose records carry a time stamp one measurement cycle: the
 ** records of a frame agree on it. When most of them agree, the others' time
 ** was corrupted on the line: dropped (disordered). */
 static void agree_on_time(struct skc_framer *fr)
 {
     struct skc_frame *f = &fr->cur;
-    unsigned n = 0, best = 0, votes = 0;
-    double t = f->time_s;
-    for (unsigned i = 0; i < SKC_MAX_SENSORS; i++) {
-        if (!(f->present >> i & 1u) || isnan(f->sample[i].time_s))
-            continue;
-        n++;
-        unsigned v = 0;
-        for (unsigned k = 0; k < SKC_MAX_SENSORS; k++)
-            v += (f->present >> k & 1u) && f->sample[k].time_s == f->sample[i].time_s;
-        if (v > votes) {
-            votes = v;
-            best = i;
-        }
-    }
+    unsigned n, votes;
+    double t = common_time(f, &votes, &n);
     if (n < 3 || 2 * votes <= n)
         return;
-    t = f->sample[best].time_s;
     for (unsigned i = 0; i < SKC_MAX_SENSORS; i++)
         if ((f->present >> i & 1u) && !isnan(f->sample[i].time_s) && f->sample[i].time_s != t) {
             f->present &= ~((uint64_t)1 << i);
@@ -127,12 +135,15 @@ static int add_tracker(struct skc_framer *fr, const struct skc_sample *s, struct
         unsigned first = 0; /* the cycle's first address */
         while (fr->expected && first < SKC_MAX_SENSORS - 1 && !(fr->expected >> first & 1u))
             first++;
-        double t_last = fr->cur.sample[fr->last_sensor].time_s;
-        if (fr->cur.present && !isnan(h.time_s) && h.time_s == s->time_s && !isnan(t_last) &&
-            h.time_s != t_last) {
+        unsigned votes, stamped;
+        double t_open = common_time(&fr->cur, &votes, &stamped);
+        if (fr->cur.present && !isnan(h.time_s) && h.time_s == s->time_s && !isnan(t_open) &&
+            h.time_s != t_open) {
             /* time stamps (a Liberty): h and s agree on a time the open
-            ** frame does not have: h began the next cycle, whatever the
-            ** addresses in between (sensors missing from a frame) */
+            ** frame does not have (the one most of its records carry: one
+            ** record's stamp may be corrupted): h began the next cycle,
+            ** whatever the addresses in between (sensors missing from a
+            ** frame) */
             emit(fr, done);
             closed = 1;
             place(fr, &h);

@@ -142,7 +142,6 @@ static int decidable(const struct skc_calib *c, uint64_t ok, int s)
 
 static void on_frame(void *ctx, const struct skc_frame *f)
 {
-    (void)f;
     struct skc_calib *c = ctx;
 
     for (int k = 0; judging && k < c->outlier.n_late; k++) {
@@ -161,14 +160,26 @@ static void on_frame(void *ctx, const struct skc_frame *f)
         return;
     size_t best = SIZE_MAX;
     int best_n = 0, n_ok = 0;
+    if (getenv("DBG") && ((c->frames < 6) || (c->frames > 2205 && c->frames < 2215)))
+        {fprintf(stderr, "frame %llu present %llx ok %llx time %g next %zu:", (unsigned long long)c->frames, (unsigned long long)f->present, (unsigned long long)ok, f->time_s, J.next);
+        for (int i = 0; i < n_sensors; i++) if (f->present >> i & 1u) { int ex = -1; for (size_t k = 0; k < n_sent; k++) if (dist(f->sample[i].t_m, sent[k].sample[i].t_m) < 1e-4) { ex = (int)k; break; } fprintf(stderr, " s%d=%d", i, ex); }
+        fprintf(stderr, "\n");}
     for (int i = 0; i < n_sensors; i++)
         n_ok += (int)(ok >> i & 1u);
+    double best_d = 0.0;
     for (size_t k = J.next ? J.next - 1 : 0; k < n_sent && k < J.next + 40; k++) {
         int m = 0;
-        for (int i = 0; i < n_sensors; i++)
-            m += (ok >> i & 1u) && dist(c->last[i].t, sent[k].sample[i].t_m) < 0.002;
-        if (m > best_n) {
+        double d = 0.0; /* of those, how far in all: equal counts, the nearer */
+        for (int i = 0; i < n_sensors; i++) {
+            double di = (ok >> i & 1u) ? dist(c->last[i].t, sent[k].sample[i].t_m) : 1.0;
+            if (di < 0.002) {
+                m++;
+                d += di;
+            }
+        }
+        if (m > best_n || (m > 0 && m == best_n && d < best_d)) {
             best_n = m;
+            best_d = d;
             best = k;
         }
     }
@@ -176,6 +187,15 @@ static void on_frame(void *ctx, const struct skc_frame *f)
     ** carry */
     if (best == SIZE_MAX || best + 1 == J.next) {
         J.phantom++;
+        if (getenv("DBG")) {
+            fprintf(stderr, "PHANTOM at cal frame %llu next %zu best %zu best_n %d ok %llx\n", (unsigned long long)c->frames, J.next, best, best_n, (unsigned long long)ok);
+            for (int i = 0; i < n_sensors; i++) if (ok >> i & 1u) {
+                fprintf(stderr, " s%d t %.4f %.4f %.4f time %g |", i, c->last[i].t[0], c->last[i].t[1], c->last[i].t[2], f->time_s);
+                for (size_t k = J.next > 3 ? J.next - 3 : 0; k < J.next + 3 && k < n_sent; k++)
+                    fprintf(stderr, " [%zu] %.4f %.4f %.4f", k, sent[k].sample[i].t_m[0], sent[k].sample[i].t_m[1], sent[k].sample[i].t_m[2]);
+                fprintf(stderr, "\n");
+            }
+        }
     } else {
         J.next = best + 1;
         J.altered += n_ok - best_n;
@@ -222,7 +242,12 @@ static void run(struct skc_calib *c, const char *tracker, const struct skc_drive
 
 static void faults(const char *tracker, const struct skc_driver_opts *o, int n, int seeds)
 {
-    for (int seed = 1; seed <= seeds; seed++) {
+    const char *from = getenv("SKC_FAULT_SEED_FROM");
+    int first = from && atoi(from) > 0 ? atoi(from) : 1;
+    const char *only = getenv("SKC_FAULT_TRACKER");
+    if (only && *only && strcmp(only, tracker) != 0)
+        return;
+    for (int seed = first; seed <= seeds; seed++) {
         make_take(n, (uint64_t)seed);
         encode(tracker, o);
         judging = 0;
@@ -297,7 +322,9 @@ static void faults(const char *tracker, const struct skc_driver_opts *o, int n, 
     wire = NULL;
 }
 
-/* Seeds per tracker: 3, or $SKC_FAULT_SEEDS (make test-faults runs 10). */
+/* Seeds per tracker: 1 .. 3, or 1 .. $SKC_FAULT_SEEDS (make test-faults runs
+** 20); $SKC_FAULT_SEED_FROM the first, $SKC_FAULT_TRACKER one tracker only
+** (to look at one seed). */
 static int seeds(void)
 {
     const char *e = getenv("SKC_FAULT_SEEDS");
