@@ -153,7 +153,7 @@ $(BUILD)/tests/unit/test_serial_sp: $(BUILD)/tests/unit/test_serial_sp.o \
 	$(Q)$(CC) $(SKC_LDFLAGS) $^ $(foreach f,$(SP_WRAPS),-Wl,--wrap=$(f)) \
 	  $(LIBCMOCKA) $(LIBM) -o $@
 
-test: check-layers unit test-small test-robust test-float e2e check-nomalloc
+test: check-layers unit test-small test-robust test-float test-faults e2e check-nomalloc
 
 # $(call run_held,NAME,COMMAND): COMMAND with its output held until it ends,
 # then shown whole under "== NAME", so that tests run side by side (make -jN)
@@ -202,10 +202,12 @@ test-float: $(BUILD)/tests/unit/test_slip
 	$(call variant,build-float-ev,-DSKC_PAIR_FLOAT_BLOCK=1 -DSKC_TREE_EVIDENCE=1,test_pair_block)
 	$(call variant,build-posef,-DSKC_POSE_FLOAT=1,$(POSEF_TESTS))
 
-# The wire-fault test over more seeds than make test runs (3).
-FAULT_SEEDS ?= 10
+# The wire-fault test over more seeds than its 3 in the unit, float and
+# sanitizer runs: 20 seeds of each tracker cost ~12 s here (3: ~2 s), so make
+# test runs them once, on the host build.
+FAULT_SEEDS ?= 20
 test-faults: $(BUILD)/tests/unit/test_wire_faults
-	SKC_FAULT_SEEDS=$(FAULT_SEEDS) $(BUILD)/tests/unit/test_wire_faults
+	$(call run_held,test-faults,SKC_FAULT_SEEDS=$(FAULT_SEEDS) $(BUILD)/tests/unit/test_wire_faults)
 
 E2E = $(wildcard tests/e2e/[a-z]*.sh)
 E2E_NAMES := $(patsubst tests/e2e/%.sh,%,$(filter-out tests/e2e/lib.sh,$(E2E)))

@@ -174,9 +174,9 @@ uint64_t skc_outlier_judged(int n, const int *parent, uint64_t settled, uint64_t
 
 /* How far a sample leaves its own track's constant-velocity course (tr: the
 ** track before it; with one sample, standing still): in position and in
-** rotation (rad), each in the sensor's own rms of them so far (cs), which
-** this sample joins. Clean noise rarely passes 2.5 on any of 15 sensors; a
-** record moved by 3 cm does. A first sample, or one of the first
+** rotation (rad), each in the sensor's own rms of them before it (cs), which
+** this sample then joins. Clean noise rarely passes 2.5 on any of 15
+** sensors; a record moved by 3 cm does. A first sample, or one of the first
 ** SKC_OUTLIER_COURSE_MIN, has no course to judge by: it looks as bad as any. */
 static double course_score(const struct skc_pose *pose, const struct skc_pose_track *tr,
                            double time_s, struct skc_outlier_course *cs)
@@ -203,12 +203,20 @@ static double course_score(const struct skc_pose *pose, const struct skc_pose_tr
     }
     skc_mat3_tmul(Rp, pose->R, d);
     double dt = skc_v3_dist(pose->t, pred), dr = skc_rot_angle(d);
+    double score = (double)INFINITY;
+    if (cs->n >= SKC_OUTLIER_COURSE_MIN) {
+        double rt = sqrt(cs->ss_t / (double)cs->n), rr = sqrt(cs->ss_r / (double)cs->n);
+        score = fmax(rt > 0.0 ? dt / rt : 0.0, rr > 0.0 ? dr / rr : 0.0);
+        /* a departure joins the rms at most SKC_OUTLIER_K of it: a corrupted
+        ** record early on would swell it (a 3 cm one in ten samples, to 9 mm)
+        ** and hide the next */
+        dt = fmin(dt, SKC_OUTLIER_K * rt);
+        dr = fmin(dr, SKC_OUTLIER_K * rr);
+    }
     cs->ss_t += dt * dt;
     cs->ss_r += dr * dr;
-    if (++cs->n < SKC_OUTLIER_COURSE_MIN)
-        return (double)INFINITY;
-    double rt = sqrt(cs->ss_t / (double)cs->n), rr = sqrt(cs->ss_r / (double)cs->n);
-    return fmax(rt > 0.0 ? dt / rt : 0.0, rr > 0.0 ? dr / rr : 0.0);
+    cs->n++;
+    return score;
 }
 
 /* How bad a frame looks for the sensors of judge: the worst ratio of a

@@ -210,6 +210,7 @@ static void on_frame(void *ctx, const struct skc_frame *f)
         if (!decidable(c, ok, i) || !decidable(c, ok, p)) {
             if (sig > 5.0) {
                 assert_true(J.early < MAXE);
+                if (getenv("DBG")) fprintf(stderr, "early frame %llu joint %d-%d sig %.1f off: s %.2f mm p %.2f mm (sent %zu)\n", (unsigned long long)c->frames, i, p, sig, 1e3*dist(c->last[i].t, sent[J.next-1].sample[i].t_m), 1e3*dist(c->last[p].t, sent[J.next-1].sample[p].t_m), J.next-1);
                 early[J.early].frame = c->frames;
                 early[J.early++].joint = i;
             }
