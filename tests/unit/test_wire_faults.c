@@ -142,6 +142,7 @@ static int decidable(const struct skc_calib *c, uint64_t ok, int s)
 
 static void on_frame(void *ctx, const struct skc_frame *f)
 {
+    (void)f;
     struct skc_calib *c = ctx;
 
     for (int k = 0; judging && k < c->outlier.n_late; k++) {
@@ -160,10 +161,6 @@ static void on_frame(void *ctx, const struct skc_frame *f)
         return;
     size_t best = SIZE_MAX;
     int best_n = 0, n_ok = 0;
-    if (getenv("DBG") && ((c->frames < 6) || (c->frames > 2205 && c->frames < 2215)))
-        {fprintf(stderr, "frame %llu present %llx ok %llx time %g next %zu:", (unsigned long long)c->frames, (unsigned long long)f->present, (unsigned long long)ok, f->time_s, J.next);
-        for (int i = 0; i < n_sensors; i++) if (f->present >> i & 1u) { int ex = -1; for (size_t k = 0; k < n_sent; k++) if (dist(f->sample[i].t_m, sent[k].sample[i].t_m) < 1e-4) { ex = (int)k; break; } fprintf(stderr, " s%d=%d", i, ex); }
-        fprintf(stderr, "\n");}
     for (int i = 0; i < n_sensors; i++)
         n_ok += (int)(ok >> i & 1u);
     double best_d = 0.0;
@@ -187,15 +184,6 @@ static void on_frame(void *ctx, const struct skc_frame *f)
     ** carry */
     if (best == SIZE_MAX || best + 1 == J.next) {
         J.phantom++;
-        if (getenv("DBG")) {
-            fprintf(stderr, "PHANTOM at cal frame %llu next %zu best %zu best_n %d ok %llx\n", (unsigned long long)c->frames, J.next, best, best_n, (unsigned long long)ok);
-            for (int i = 0; i < n_sensors; i++) if (ok >> i & 1u) {
-                fprintf(stderr, " s%d t %.4f %.4f %.4f time %g |", i, c->last[i].t[0], c->last[i].t[1], c->last[i].t[2], f->time_s);
-                for (size_t k = J.next > 3 ? J.next - 3 : 0; k < J.next + 3 && k < n_sent; k++)
-                    fprintf(stderr, " [%zu] %.4f %.4f %.4f", k, sent[k].sample[i].t_m[0], sent[k].sample[i].t_m[1], sent[k].sample[i].t_m[2]);
-                fprintf(stderr, "\n");
-            }
-        }
     } else {
         J.next = best + 1;
         J.altered += n_ok - best_n;
@@ -210,7 +198,6 @@ static void on_frame(void *ctx, const struct skc_frame *f)
         if (!decidable(c, ok, i) || !decidable(c, ok, p)) {
             if (sig > 5.0) {
                 assert_true(J.early < MAXE);
-                if (getenv("DBG")) fprintf(stderr, "early frame %llu joint %d-%d sig %.1f off: s %.2f mm p %.2f mm (sent %zu)\n", (unsigned long long)c->frames, i, p, sig, 1e3*dist(c->last[i].t, sent[J.next-1].sample[i].t_m), 1e3*dist(c->last[p].t, sent[J.next-1].sample[p].t_m), J.next-1);
                 early[J.early].frame = c->frames;
                 early[J.early++].joint = i;
             }
