@@ -178,6 +178,38 @@ static void test_missing_sensors_with_time_stamps(void **state)
         }
     }
 }
+
+/* A Liberty cycle 0..4 whose record 2 carries a corrupted time stamp and
+** whose record 3 a corrupted address (read as 0): the 0 is dropped, not taken
+** for the next cycle's first, since it and 4 carry the time most of the
+** open frame carries, not the last record's; the frame closes when the
+** next cycle begins, record 2 dropped for its time. */
+static void test_corrupted_time_stamp(void **state)
+{
+    (void)state;
+    static const unsigned seq[] = {0, 1, 2, 0, 4, 0, 1, 2, 3, 4};
+    static const double t[] = {0, 0, 8388.608, 0, 0, 0.01, 0.01, 0.01, 0.01, 0.01};
+    struct skc_framer fr;
+    struct skc_frame f;
+    skc_framer_init(&fr, 0, 31);
+    int nf = 0;
+    uint64_t present[2] = {0, 0};
+    double time[2] = {-1, -1};
+    for (int k = 0; k < 10; k++) {
+        struct skc_sample s = smp(seq[k], t[k]);
+        if (skc_framer_add(&fr, &s, &f)) {
+            assert_true(nf < 2);
+            present[nf] = f.present;
+            time[nf++] = f.time_s;
+        }
+    }
+    assert_int_equal(nf, 2); /* the second closed by its 4: complete */
+    assert_int_equal(present[0], 1 | 2 | 16);
+    assert_near(time[0], 0.0, 0);
+    assert_int_equal(present[1], 31);
+    assert_int_equal(fr.disordered, 2); /* the 0 read for 3, and 2's time */
+    assert_near(f.time_s, 0.01, 0);
+}
 #endif
 
 int main(void)
@@ -188,6 +220,7 @@ int main(void)
 #if SKC_MAX_SENSORS >= 5
         cmocka_unit_test(test_corrupted_addresses),
         cmocka_unit_test(test_missing_sensors_with_time_stamps),
+        cmocka_unit_test(test_corrupted_time_stamp),
 #endif
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
