@@ -85,6 +85,53 @@ static void put_event(struct out *o, const struct skc_slip_event *e)
     }
 }
 
+/* The early-seconds store (struct skc_outlier): its counts, each sensor's
+** course rms sums, the held frames (a pose: 7 f32). */
+#define OUTLIER_BYTES (4 + 5 * 8)
+#define COURSE_BYTES (3 * 8)
+#define HELD_BYTES (5 * 8 + 8 + SKC_MAX_SENSORS * (4 + 7 * 4))
+
+static void put_f32(struct out *o, float v)
+{
+    uint32_t u;
+    memcpy(&u, &v, sizeof u);
+    put_u(o, u, 4);
+}
+
+static void put_outlier(struct out *o, const struct skc_outlier *ol, int n)
+{
+    put_u(o, ol->joint_frames, 8);
+    put_u(o, ol->held_frames, 8);
+    put_u(o, ol->held_dropped, 8);
+    put_u(o, ol->late, 8);
+    put_u(o, ol->late_joints, 8);
+    for (int s = 0; s < n; s++) {
+        put_f(o, ol->course[s].ss_t);
+        put_f(o, ol->course[s].ss_r);
+        put_u(o, ol->course[s].n, 8);
+    }
+    put_i(o, ol->n_held);
+    for (int k = 0; k < ol->n_held; k++) {
+        const struct skc_outlier_held *h = &ol->held[k];
+        put_u(o, h->frame, 8);
+        put_u(o, h->ok, 8);
+        put_u(o, h->judge, 8);
+        put_u(o, h->held_out, 8);
+        put_u(o, h->scored_by, 8);
+        put_f(o, h->score);
+        for (int s = 0; s < n; s++)
+            put_i(o, h->parent[s]);
+        for (int s = 0; s < n; s++) {
+            if (!(h->ok >> s & 1u))
+                continue;
+            for (int a = 0; a < 4; a++)
+                put_f32(o, h->pose[s].q[a]);
+            for (int a = 0; a < 3; a++)
+                put_f32(o, h->pose[s].t[a]);
+        }
+    }
+}
+
 #define EVENT_BYTES (4 + 4 * 8 + 3 * 8 + 4 + 4 + SKC_SLIP_SEG_MAX * (4 * 4 + 8 * 8 + 8))
 #define PAIR_BYTES (4 + 28 * 8 + 8)
 
@@ -121,7 +168,8 @@ size_t skc_checkpoint_max_size(void)
 {
     return HEADER + 12 + (size_t)SKC_MAX_SENSORS * (SKC_NAME_MAX + 4 + 24 + TRACK_BYTES) + 8 + 16 +
            2 * (4 + 8 * SKC_POSE_REASONS) + 4 + (size_t)SKC_MAX_PAIRS * PAIR_BYTES + 24 +
-           2 * SKC_MAX_SENSORS + 4 + (size_t)SKC_MAX_SLIPS * EVENT_BYTES + 4 +
+           2 * SKC_MAX_SENSORS + 4 + (size_t)SKC_MAX_SLIPS * EVENT_BYTES + OUTLIER_BYTES +
+           (size_t)SKC_MAX_SENSORS * COURSE_BYTES + (size_t)SKC_OUTLIER_HOLD * HELD_BYTES + 4 +
            SKC_CHECKPOINT_SESSION_MAX;
 }
 
@@ -192,6 +240,7 @@ skc_status skc_checkpoint_encode_session(const struct skc_calib *c, const char *
     put_i(&o, c->slip.n_events);
     for (int k = 0; k < c->slip.n_events; k++)
         put_event(&o, &c->slip.ev[k]);
+    put_outlier(&o, &c->outlier, c->n);
     put_u(&o, slen, 4);
     for (size_t k = 0; k < slen; k++)
         put_u(&o, (uint8_t)session[k], 1);
@@ -306,6 +355,82 @@ static void get_event(struct in *i, struct skc_slip_event *e)
         s->sigma_m = get_f(i);
         s->frames = get_u(i, 8);
     }
+}
+
+static float get_f32(struct in *i)
+{
+    uint32_t u = (uint32_t)get_u(i, 4);
+    float v;
+    memcpy(&v, &u, sizeof v);
+    return v;
+}
+
+static skc_status refuse(char *err, size_t cap, const char *why);
+
+/* put_outlier's reverse (frames: the frames the image holds, n its sensors);
+** refused when the store is impossible or larger than this build's. */
+static skc_status get_outlier(struct in *i, struct skc_outlier *ol, int n, uint64_t frames,
+                              char *err, size_t errcap)
+{
+    const uint64_t mine = n >= 64 ? ~(uint64_t)0 : ((uint64_t)1 << n) - 1;
+    ol->joint_frames = get_u(i, 8);
+    ol->held_frames = get_u(i, 8);
+    ol->held_dropped = get_u(i, 8);
+    ol->late = get_u(i, 8);
+    ol->late_joints = get_u(i, 8);
+    for (int s = 0; s < n; s++) {
+        struct skc_outlier_course *cs = &ol->course[s];
+        cs->ss_t = get_f(i);
+        cs->ss_r = get_f(i);
+        cs->n = get_u(i, 8);
+        if (!(cs->ss_t >= 0.0) || !(cs->ss_r >= 0.0) || !isfinite(cs->ss_t) ||
+            !isfinite(cs->ss_r) || cs->n > frames)
+            return refuse(err, errcap, "a sensor's course sums are impossible");
+    }
+    int nh = get_i(i);
+    if (nh > SKC_OUTLIER_HOLD) {
+        snprintf(err, errcap, "checkpoint refused: %d held frames, this build holds %d", nh,
+                 SKC_OUTLIER_HOLD);
+        return SKC_ERR_PROTO;
+    }
+    if (nh < 0 || (uint64_t)nh > ol->held_frames || ol->held_dropped > ol->held_frames)
+        return refuse(err, errcap, "bad held frame count");
+    ol->n_held = nh;
+    for (int k = 0; k < nh; k++) {
+        struct skc_outlier_held *h = &ol->held[k];
+        h->frame = get_u(i, 8);
+        h->ok = get_u(i, 8);
+        h->judge = get_u(i, 8);
+        h->held_out = get_u(i, 8);
+        h->scored_by = get_u(i, 8);
+        h->score = get_f(i);
+        if (h->frame > frames || (h->ok & ~mine) || !h->ok || (h->judge & ~h->ok) ||
+            (h->held_out & ~mine) || isnan(h->score))
+            return refuse(err, errcap, "a held frame is impossible");
+        for (int s = 0; s < SKC_MAX_SENSORS; s++) {
+            int p = s < n ? get_i(i) : -1;
+            if (p < -1 || p >= n || p == s)
+                return refuse(err, errcap, "a held frame's tree is impossible");
+            h->parent[s] = (signed char)p;
+        }
+        for (int s = 0; s < n; s++) {
+            if (!(h->ok >> s & 1u))
+                continue;
+            float m = 0.0f;
+            for (int a = 0; a < 4; a++) {
+                h->pose[s].q[a] = get_f32(i);
+                m += h->pose[s].q[a] * h->pose[s].q[a];
+            }
+            for (int a = 0; a < 3; a++) {
+                h->pose[s].t[a] = get_f32(i);
+                if (!isfinite(h->pose[s].t[a]) || (double)fabsf(h->pose[s].t[a]) > SKC_MAX_RANGE_M)
+                    return refuse(err, errcap, "a held pose is impossible");
+            }
+            if (!isfinite(m) || fabsf(m - 1.0f) > 1e-3f)
+                return refuse(err, errcap, "a held pose is impossible");
+        }
+    }
+    return SKC_OK;
 }
 
 /* The sensors lo < hi of pair slot idx (skc_calib_pair_index's inverse). */
@@ -461,6 +586,8 @@ skc_status skc_checkpoint_decode_session(const uint8_t *buf, size_t len, struct 
                 e->before[m].parent >= n)
                 return refuse(err, errcap, "bad slip segment");
     }
+    if (get_outlier(&i, &out->outlier, n, out->frames, err, errcap) != SKC_OK)
+        return SKC_ERR_PROTO;
     uint64_t slen = get_u(&i, 4);
     if (slen > SKC_CHECKPOINT_SESSION_MAX || i.pos + slen > i.len)
         return refuse(err, errcap, "bad session description");

@@ -4,10 +4,11 @@
 ** buffer and the file (the daemon writes it atomically: temporary file,
 ** fsync, rename, fsync of the directory).
 **
-** Image v2, every number little-endian, doubles as IEEE-754 binary64:
+** Image v4, every number little-endian, doubles as IEEE-754 binary64,
+** floats as binary32:
 **
 **   0   8   magic "SKCCKPT\n"
-**   8   4   version (2)
+**   8   4   version (4)
 **   12  4   SKC_MAX_SENSORS of the writer
 **   16  8   payload length P
 **   24  4   CRC-32 (IEEE 802.3) of the payload
@@ -15,7 +16,8 @@
 **   32  P   payload:
 **           mode, n, root_wanted (u32 each)
 **           per sensor: name (SKC_NAME_MAX bytes), given parent (i32),
-**                       samples, rejected, corrected (u64)
+**                       samples, rejected, corrected (u64), its pose
+**                       track and outlier runs (put_track)
 **           frames (u64), first and last time (f64), rejected[] and
 **           corrected[] by reason (u32 count, then u64 each)
 **           pairs: count (u32), then each non-empty one: index (u32),
@@ -23,14 +25,18 @@
 **           slips: events, suspected, transient (u64), transients per
 **                  sensor (u16 each), stored events (u32), then each
 **                  event field by field
+**           outliers (skelcal/outlier.h): joint_frames, held_frames,
+**                  held_dropped, late, late_joints (u64); per sensor its
+**                  course sums ss_t, ss_r (f64) and n (u64); held frames
+**                  (u32, at most SKC_OUTLIER_HOLD of the reader), then each:
+**                  frame, ok, judge, held_out, scored_by (u64), score (f64),
+**                  parent per sensor (i32), each pose of ok: q[4], t[3] (f32)
 **           session: length (u32, at most SKC_CHECKPOINT_SESSION_MAX), then
 **                  that many printable ASCII bytes: the writer's tracker
 **                  settings, compared as a whole by the reader
 **
-** Not saved, on purpose: the validation tracks (the restarted daemon's clock
-** starts again: the first samples re-seed them), the slip watch windows (they
-** re-learn in a second), a slip suspicion pending, the last solve (solve
-** again).
+** Not saved, on purpose: the slip watch windows (they re-learn in a
+** second), a slip suspicion pending, the last solve (solve again).
 */
 #ifndef SKELCAL_CHECKPOINT_H
 #define SKELCAL_CHECKPOINT_H
@@ -41,7 +47,7 @@
 #include "skelcal/calib.h"
 
 /* The image's format version: an image of another is refused. */
-#define SKC_CHECKPOINT_VERSION 3u
+#define SKC_CHECKPOINT_VERSION 4u
 
 /* The longest session description a checkpoint carries. */
 #define SKC_CHECKPOINT_SESSION_MAX 256

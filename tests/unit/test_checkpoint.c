@@ -110,9 +110,9 @@ static void test_every_corruption_refused(void **state)
     assert_int_equal(skc_checkpoint_decode(bad, len, &scratch, err, sizeof err), SKC_ERR_PROTO);
     assert_string_equal(err, "checkpoint refused: not a skelcal checkpoint");
     memcpy(bad, img, len);
-    bad[8] = 1;
+    bad[8] = 3; /* the image before the held frames went in */
     assert_int_equal(skc_checkpoint_decode(bad, len, &scratch, err, sizeof err), SKC_ERR_PROTO);
-    assert_string_equal(err, "checkpoint refused: version 1, this skelcal reads 3");
+    assert_string_equal(err, "checkpoint refused: version 3, this skelcal reads 4");
     memcpy(bad, img, len);
     bad[12] ^= 0x40;
     assert_int_equal(skc_checkpoint_decode(bad, len, &scratch, err, sizeof err), SKC_ERR_PROTO);
@@ -184,6 +184,22 @@ static void test_inconsistent_content_refused(void **state)
     a = good;
     a.mode = SKC_HIER_INFER; /* an inferring session with given parents */
     expect_content_refused(&a, "bad given parent");
+    assert_true(good.outlier.n_held > 0); /* the early-seconds store */
+    a = good;
+    a.outlier.held[0].judge = ~a.outlier.held[0].ok; /* to judge a sensor not in it */
+    expect_content_refused(&a, "a held frame is impossible");
+    a = good;
+    a.outlier.held[0].parent[1] = 1; /* its own parent */
+    expect_content_refused(&a, "a held frame's tree is impossible");
+    a = good;
+    a.outlier.held[0].pose[0].q[0] *= 2.0f; /* not a unit quaternion */
+    expect_content_refused(&a, "a held pose is impossible");
+    a = good;
+    a.outlier.course[0].ss_t = -1.0;
+    expect_content_refused(&a, "course sums are impossible");
+    a = good;
+    a.outlier.held_dropped = a.outlier.held_frames + 1;
+    expect_content_refused(&a, "bad held frame count");
     /* and the untouched one still loads */
     size_t len = 0;
     char err[200];
@@ -267,6 +283,124 @@ static void test_session(void **state)
     assert_int_equal(skc_checkpoint_encode_session(&a, "a\tb", img, sizeof img, &len), SKC_ERR_ARG);
 }
 
+#if SKC_MAX_SENSORS >= 6
+/* A take killed in its first seconds, while its frames are still held to be
+** judged (skelcal/outlier.h), and resumed from the checkpoint then (the
+** daemon solves again: the last solve is not saved) goes on exactly as the
+** uninterrupted take: the same sums, counts and joints to the bit. The take
+** has corrupted records (4 cm off) in its first seconds that only the held
+** frames can take back: resumed without them, it keeps some. */
+#define RT_FRAMES 1500
+#define RT_M 6
+static struct skc_sample rt_take[RT_FRAMES][SKC_MAX_SENSORS];
+
+static void rt_feed(struct skc_calib *c, int from, int to)
+{
+    static struct skc_frame f;
+    for (int k = from; k < to; k++) {
+        memcpy(f.sample, rt_take[k], sizeof rt_take[k]);
+        f.time_s = k / 60.0;
+        f.present = ((uint64_t)1 << RT_M) - 1;
+        assert_int_equal(skc_calib_add_frame(c, &f), SKC_OK);
+        if (c->frames % 60 == 0)
+            assert_int_equal(skc_calib_solve(c), SKC_OK);
+    }
+}
+
+static void rt_start(struct skc_calib *c, const struct synth *s)
+{
+    skc_calib_init(c, SKC_HIER_GIVEN);
+    c->slip.enabled = 0;
+    name_all(c, s->m);
+    for (int i = 0; i < s->m; i++)
+        assert_int_equal(skc_calib_set_parent(c, i, s->parent[i]), SKC_OK);
+}
+
+static void test_resume_keeps_held_frames(void **state)
+{
+    (void)state;
+    static struct skc_calib forgetful;
+    struct synth s;
+    synth_init(&s, RT_M, 7);
+    s.noise_pos_m = 0.0005;
+    int corrupted = 0;
+    for (int k = 0; k < RT_FRAMES; k++) {
+        synth_samples(&s, k / 60.0, rt_take[k]);
+        if (k >= 30 && k < 400 && k % 23 == 0) { /* one sensor's record 4 cm off */
+            rt_take[k][1 + k % (RT_M - 1)].t_m[k % 3] += 0.04;
+            corrupted++;
+        }
+    }
+    /* at 0.9 s, before the first solve (held frames chosen by their own
+    ** course), and at 4 s: no joint has settled yet */
+    static const int cuts[2] = {55, 240};
+    for (int c = 0; c < 2; c++) {
+        int cut = cuts[c];
+        rt_start(&a, &s);
+        rt_feed(&a, 0, cut);
+        assert_true(a.outlier.n_held > 0);
+        size_t len = 0;
+        char err[200] = "";
+        assert_int_equal(skc_checkpoint_encode(&a, img, sizeof img, &len), SKC_OK);
+        assert_true(len <= skc_checkpoint_max_size());
+        assert_int_equal(skc_checkpoint_decode(img, len, &b, err, sizeof err), SKC_OK);
+        /* the store as it was, field by field */
+        assert_memory_equal(b.outlier.course, a.outlier.course, sizeof a.outlier.course);
+        assert_int_equal(b.outlier.n_held, a.outlier.n_held);
+        assert_int_equal(b.outlier.joint_frames, a.outlier.joint_frames);
+        for (int k = 0; k < a.outlier.n_held; k++) {
+            const struct skc_outlier_held *ha = &a.outlier.held[k], *hb = &b.outlier.held[k];
+            assert_int_equal(hb->frame, ha->frame);
+            assert_int_equal(hb->ok, ha->ok);
+            assert_int_equal(hb->judge, ha->judge);
+            assert_int_equal(hb->held_out, ha->held_out);
+            assert_int_equal(hb->scored_by, ha->scored_by);
+            assert_memory_equal(&hb->score, &ha->score, sizeof ha->score);
+            assert_memory_equal(hb->parent, ha->parent, RT_M);
+            for (int i = 0; i < RT_M; i++)
+                if (ha->ok >> i & 1u)
+                    assert_memory_equal(&hb->pose[i], &ha->pose[i], sizeof ha->pose[i]);
+        }
+        b.slip.enabled = 0;
+        if (a.solved)
+            assert_int_equal(skc_calib_solve(&b), SKC_OK);
+        forgetful = b;
+        forgetful.outlier.n_held = 0; /* a resume that forgets them */
+        rt_feed(&a, cut, RT_FRAMES);
+        rt_feed(&b, cut, RT_FRAMES);
+        rt_feed(&forgetful, cut, RT_FRAMES);
+        assert_int_equal(skc_calib_solve(&a), SKC_OK);
+        assert_int_equal(skc_calib_solve(&b), SKC_OK);
+        assert_int_equal(skc_calib_solve(&forgetful), SKC_OK);
+        print_message("cut at frame %d, %d corrupted records; uninterrupted: %llu refused at "
+                      "the joints, %llu of them taken back; resumed: %llu, %llu; resumed "
+                      "without the held frames: %llu taken back\n", cut, corrupted,
+                      (unsigned long long)a.rejected[SKC_POSE_OUTLIER],
+                      (unsigned long long)a.outlier.late,
+                      (unsigned long long)b.rejected[SKC_POSE_OUTLIER],
+                      (unsigned long long)b.outlier.late,
+                      (unsigned long long)forgetful.outlier.late);
+        /* held frames of before the cut were taken back after it */
+        assert_true(a.outlier.late > forgetful.outlier.late);
+        assert_int_equal(b.frames, a.frames);
+        assert_memory_equal(b.rejected, a.rejected, sizeof a.rejected);
+        assert_memory_equal(b.pair, a.pair, sizeof a.pair);
+        assert_int_equal(b.outlier.late, a.outlier.late);
+        assert_int_equal(b.outlier.late_joints, a.outlier.late_joints);
+        assert_int_equal(b.outlier.held_frames, a.outlier.held_frames);
+        assert_int_equal(b.outlier.held_dropped, a.outlier.held_dropped);
+        for (int i = 0; i < a.n; i++) {
+            assert_int_equal(b.sensor[i].rejected, a.sensor[i].rejected);
+            for (int k = 0; k < 3; k++) {
+                assert_near(b.joint[i].c[k], a.joint[i].c[k], 0.0);
+                assert_near(b.joint[i].l[k], a.joint[i].l[k], 0.0);
+            }
+            assert_near(b.joint[i].rms_m, a.joint[i].rms_m, 0.0);
+        }
+    }
+}
+#endif
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -275,6 +409,9 @@ int main(void)
         cmocka_unit_test(test_inconsistent_content_refused),
         cmocka_unit_test(test_foreign_session_refused),
         cmocka_unit_test(test_session),
+#if SKC_MAX_SENSORS >= 6
+        cmocka_unit_test(test_resume_keeps_held_frames),
+#endif
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
