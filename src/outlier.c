@@ -247,12 +247,10 @@ static double frame_score(int n, const int *parent, const struct skc_joint *join
     return worst < 0.0 ? fallback : worst;
 }
 
-/* A print of what frame_score reads of the fit (the tree, each joint's type,
-** rms and centres): a held frame scored under the same print scores the same
-** again, so it is decoded and scored again only when the fit has changed
-** (a solve, a restart), not on every frame that comes while the store is
-** full. Never 0. */
-static uint64_t fit_print(int n, const int *parent, const struct skc_joint *joint)
+/* A held frame scored under the same print scores the same again, so it is
+** decoded and scored again only when the fit has changed (a solve, a
+** restart), not on every frame that comes while the store is full. */
+uint64_t skc_outlier_fit_print(int n, const int *parent, const struct skc_joint *joint)
 {
     uint64_t h = 0x9e3779b97f4a7c15u;
     if (!joint)
@@ -285,7 +283,7 @@ void skc_outlier_hold(struct skc_outlier *o, uint64_t frame, int n, const int *p
     if (k == SKC_OUTLIER_HOLD) {
         /* full: the best-looking frame (by the fit as it is now) goes */
         double best = (double)INFINITY;
-        uint64_t print = fit_print(n, parent, joint);
+        uint64_t print = skc_outlier_fit_print(n, parent, joint);
         for (int m = 0; m < o->n_held; m++) {
             struct skc_outlier_held *h = &o->held[m];
             if (h->scored_by != print) {

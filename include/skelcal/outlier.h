@@ -132,6 +132,11 @@ int skc_outlier_recheck(const struct skc_outlier *o, int k, int n, const int *pa
                         const struct skc_joint *joint, uint64_t settled, uint64_t *off,
                         uint64_t *joints);
 
+/* A print of what a held frame's score reads of the fit: the tree and each
+** joint's type, rms and centres (not its sigma or frame count). Never 0; 1
+** without a fit (joint NULL). */
+uint64_t skc_outlier_fit_print(int n, const int *parent, const struct skc_joint *joint);
+
 /* Forget held frame k. */
 void skc_outlier_release(struct skc_outlier *o, int k);
 

@@ -6,6 +6,7 @@
 #include "testutil.h"
 
 #include "skelcal/calib.h"
+#include "skelcal/outlier.h"
 #include "synth.h"
 
 static struct skc_calib cal, ref;
@@ -278,10 +279,71 @@ static void test_rule(void **state)
     assert_int_equal(skc_outlier_frame(&o, 4, parent, j, judged, all, p), 8);
 }
 
+/* The fit's print (skc_outlier_fit_print): what a held frame's score reads
+** of the fit, the tree and each joint's type, rms, c and l. Any of them
+** changed on any joint changes it, restored restores it; what the score
+** does not read (a joint's sigma, frame count, axis, singular values; the
+** joints past n) leaves it. */
+static void test_fit_print(void **state)
+{
+    (void)state;
+    enum { N = SKC_MAX_SENSORS < 5 ? SKC_MAX_SENSORS : 5 };
+    static struct skc_joint j[SKC_MAX_SENSORS];
+    int parent[SKC_MAX_SENSORS];
+    memset(j, 0, sizeof j);
+    uint64_t r = 42;
+    for (int k = 0; k < SKC_MAX_SENSORS; k++) {
+        parent[k] = k - 1;
+        j[k].type = k % 2 ? SKC_JOINT_BALL : SKC_JOINT_HINGE;
+        j[k].rms_m = 0.001 + 0.001 * synth_uniform(&r);
+        j[k].sigma_m = 0.002;
+        j[k].n = 700;
+        for (int a = 0; a < 3; a++) {
+            j[k].c[a] = synth_uniform(&r) - 0.5;
+            j[k].l[a] = synth_uniform(&r) - 0.5;
+        }
+    }
+    const uint64_t p0 = skc_outlier_fit_print(N, parent, j);
+    assert_true(p0 != 0 && p0 != 1);
+    assert_int_equal(skc_outlier_fit_print(N, parent, j), p0);
+    assert_int_equal(skc_outlier_fit_print(N, parent, NULL), 1);
+    for (int k = 0; k < N; k++) {
+        double *field[7] = {&j[k].rms_m, &j[k].c[0], &j[k].c[1], &j[k].c[2],
+                            &j[k].l[0],  &j[k].l[1], &j[k].l[2]};
+        for (int f = 0; f < 7; f++) {
+            double was = *field[f];
+            *field[f] = nextafter(was, 1.0); /* the smallest change there is */
+            assert_true(skc_outlier_fit_print(N, parent, j) != p0);
+            *field[f] = was;
+            assert_int_equal(skc_outlier_fit_print(N, parent, j), p0);
+        }
+        enum skc_joint_type t = j[k].type;
+        j[k].type = SKC_JOINT_UNDETERMINED;
+        assert_true(skc_outlier_fit_print(N, parent, j) != p0);
+        j[k].type = t;
+        parent[k] = k == 0 ? 1 : -1; /* the tree */
+        assert_true(skc_outlier_fit_print(N, parent, j) != p0);
+        parent[k] = k - 1;
+        /* what the score does not read */
+        j[k].sigma_m *= 3.0;
+        j[k].n += 120;
+        j[k].axis_c[0] = 1.0;
+        j[k].sv[0] = 9.0;
+        assert_int_equal(skc_outlier_fit_print(N, parent, j), p0);
+    }
+    if (N < SKC_MAX_SENSORS) { /* a joint past n */
+        j[N].rms_m *= 2.0;
+        parent[N] = -1;
+        assert_int_equal(skc_outlier_fit_print(N, parent, j), p0);
+    }
+    assert_int_equal(skc_outlier_fit_print(N, parent, j), p0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_rule),
+        cmocka_unit_test(test_fit_print),
         cmocka_unit_test(test_early_faults_taken_back),
         cmocka_unit_test(test_corrupted_records_refused),
     };
