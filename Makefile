@@ -204,10 +204,14 @@ test-float: $(BUILD)/tests/unit/test_slip
 
 # The wire-fault test over more seeds than its 3 in the unit, float and
 # sanitizer runs: 20 seeds of each tracker cost ~12 s here (3: ~2 s), so make
-# test runs them once, on the host build.
+# test runs them once on the host build, and once on the core built with the
+# Cortex-M4F images' capacities (tools/mcu/mcu.mk MCU_CAPS, 32 sensors, float
+# pair blocks: what the chips guarantee, test_wire_faults.c).
 FAULT_SEEDS ?= 20
+test-faults: export SKC_FAULT_SEEDS = $(FAULT_SEEDS)
 test-faults: $(BUILD)/tests/unit/test_wire_faults
-	$(call run_held,test-faults,SKC_FAULT_SEEDS=$(FAULT_SEEDS) $(BUILD)/tests/unit/test_wire_faults)
+	$(call run_held,test-faults,$(BUILD)/tests/unit/test_wire_faults)
+	$(call variant,build-mcucaps,$(MCU_CAPS) -DSKC_MAX_SENSORS=32 -DSKC_PAIR_FLOAT_BLOCK=1,test_wire_faults)
 
 E2E = $(wildcard tests/e2e/[a-z]*.sh)
 E2E_NAMES := $(patsubst tests/e2e/%.sh,%,$(filter-out tests/e2e/lib.sh,$(E2E)))
@@ -279,7 +283,7 @@ uninstall:
 	rm -rf $(DESTDIR)$(DOCDIR)
 
 clean:
-	rm -rf $(BUILD) build-small build-robust build-san build-fuzz build-mcu $(BIN)
+	rm -rf $(BUILD) build-small build-robust build-san build-fuzz build-mcu build-mcucaps $(BIN)
 
 # Debian packages, installed only when missing (needs root): tools/deps.sh.
 deps:
