@@ -175,7 +175,7 @@ $(UNIT_RUNS): %.run: % $(PROGS)
 # wrap-around paths run. Only the tests that know how to shrink are built.
 SMALL_TESTS = test_calib test_pair test_frame test_checkpoint test_csv test_hierarchy
 # The core again with the robust hierarchy rule (SKC_TREE_EVIDENCE, config.h).
-ROBUST_TESTS = test_calib test_tree test_real test_slip test_checkpoint test_bvh
+ROBUST_TESTS = test_calib test_tree test_real test_slip test_checkpoint test_bvh test_outlier
 # $(call variant,BUILD DIR,DEFS,TESTS)
 define variant
 	@$(MAKE) --no-print-directory BUILD=$(1) BIN=$(1)/bin DEFS="$(2)" \

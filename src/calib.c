@@ -76,8 +76,11 @@ static void evidence_blocks(struct skc_calib *c, double time_s)
                : c->block_frames >= SKC_TREE_BLOCK_FRAMES)) {
         int np = c->n * (c->n - 1) / 2;
         PAIRS_FOLD(c);
-        for (int k = 0; k < np; k++)
+        for (int k = 0; k < np; k++) {
             skc_tree_evidence_close(&c->evidence[k], &c->pair[k]);
+            if (c->evidence[k].mark.n == c->pair[k].n) /* the block closed */
+                c->evidence[k].mark_frame = c->frames - 1;
+        }
         c->block_frames = 0;
     }
     if (c->block_frames++ == 0)
@@ -274,13 +277,22 @@ static int was_added(const struct skc_calib *c, const struct skc_outlier_held *h
              (h->held_out & one << j && h->parent[j] == s));
 }
 
-static void sub_pair(struct skc_calib *c, const struct skc_pose *pose, int s, int j)
+/* Held frame h's contribution to pair (s, j) out of its sums, and out of its
+** hierarchy evidence when its block has closed since (tree.h). */
+static void sub_pair(struct skc_calib *c, const struct skc_outlier_held *h,
+                     const struct skc_pose *pose, int s, int j)
 {
-    int lo = s < j ? s : j, hi = s < j ? j : s;
+    int lo = s < j ? s : j, hi = s < j ? j : s, k = skc_calib_pair_index(lo, hi);
     struct skc_pair x;
     skc_pair_reset(&x);
     skc_pair_add(&x, &pose[lo], &pose[hi]);
-    skc_pair_sub(&c->pair[skc_calib_pair_index(lo, hi)], &x);
+    skc_pair_sub(&c->pair[k], &x);
+#if SKC_TREE_EVIDENCE
+    if (c->mode == SKC_HIER_INFER && h->frame <= c->evidence[k].mark_frame)
+        skc_tree_evidence_take_back(&c->evidence[k], &x);
+#else
+    (void)h;
+#endif
 }
 
 /* The held frame h's samples of off are corrupted records: their
@@ -298,7 +310,7 @@ static void take_back(struct skc_calib *c, const struct skc_outlier_held *h, uin
     for (int k = 0; k < c->n; k++) {
         int p = c->tree.parent[k];
         if ((joints & one << k) && p >= 0 && was_added(c, h, k, p)) {
-            sub_pair(c, pose, k, p);
+            sub_pair(c, h, pose, k, p);
             c->outlier.late_joints++;
         }
     }
@@ -307,7 +319,7 @@ static void take_back(struct skc_calib *c, const struct skc_outlier_held *h, uin
             continue;
         for (int j = 0; j < c->n; j++)
             if (!(gone & one << j) && was_added(c, h, s, j))
-                sub_pair(c, pose, s, j);
+                sub_pair(c, h, pose, s, j);
         gone |= one << s;
         c->sensor[s].rejected++;
         c->rejected[SKC_POSE_OUTLIER]++;

@@ -268,6 +268,21 @@ void skc_tree_evidence_close(struct skc_tree_evidence *e, const struct skc_pair 
     e->mark = *running;
 }
 
+void skc_tree_evidence_take_back(struct skc_tree_evidence *e, const struct skc_pair *x)
+{
+    skc_pair_sub(&e->mark, x);
+    if (e->sum.n < x->n || e->sum.n == 0)
+        return;
+    double g = e->wn / (double)e->sum.n;
+    for (int i = 0; i < 21; i++)
+        e->sum.A[i] -= g * x->A[i];
+    for (int i = 0; i < 6; i++)
+        e->sum.b[i] -= g * x->b[i];
+    e->sum.dd -= g * x->dd;
+    e->sum.n -= x->n;
+    e->wn -= g * (double)x->n;
+}
+
 skc_status skc_tree_evidence_weight(const struct skc_tree_evidence *e,
                                     const struct skc_pair *running, double *w)
 {

@@ -70,7 +70,8 @@ skc_status skc_tree_reroot(struct skc_tree *t, int root) SKC_CHECK;
 struct skc_tree_evidence {
     struct skc_pair mark;
     struct skc_pair sum;
-    double wn; /* sum of g * frames over the closed blocks */
+    double wn;           /* sum of g * frames over the closed blocks */
+    uint64_t mark_frame; /* the caller's: its last frame in mark (0: none) */
 };
 
 void skc_tree_evidence_reset(struct skc_tree_evidence *e);
@@ -81,6 +82,14 @@ void skc_tree_evidence_reset(struct skc_tree_evidence *e);
 ** the next one); one the eigen-solver cannot solve is dropped. Running sums
 ** with fewer frames than mark (reset without the evidence) start it afresh. */
 void skc_tree_evidence_close(struct skc_tree_evidence *e, const struct skc_pair *running);
+
+/* Frame x (its contribution to the pair), of a closed block, leaves the
+** evidence (a corrupted record found later: the caller takes it out of the
+** running sums too): out of mark, so the open block keeps its frames, and
+** out of the closed blocks' sums at their mean weight wn / sum.n (a block's
+** own weight is not kept; one frame of the hundreds it weighs barely moves
+** it). */
+void skc_tree_evidence_take_back(struct skc_tree_evidence *e, const struct skc_pair *x);
 
 /* The pair's weight (m): the weighted residual rms of the closed blocks and
 ** the open one (running - mark), INFINITY when the weighted fit is

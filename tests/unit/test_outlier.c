@@ -7,6 +7,7 @@
 
 #include "skelcal/calib.h"
 #include "skelcal/outlier.h"
+#include "skelcal/tree.h"
 #include "synth.h"
 
 static struct skc_calib cal, ref;
@@ -19,6 +20,11 @@ struct fault {
     double d[3];    /* added to the position, m */
     double turn[3]; /* or a turn in the sensor's frame (rotation vector, rad) */
 };
+
+/* Called after each frame k of run(), when set; run() solves after frame k
+** when k % 120 is solve_phase. */
+static void (*hook)(struct skc_calib *c, int k);
+static int solve_phase = 119;
 
 /* A 60 s noisy take of the synthetic human, solving every second, with
 ** faults[] applied (corrupt: 1) or their samples left out (corrupt: 0). */
@@ -66,7 +72,9 @@ static void run(struct skc_calib *c, uint64_t seed, int given, const struct faul
             }
         }
         assert_int_equal(skc_calib_add_frame(c, &f), SKC_OK);
-        if (k % 120 == 119)
+        if (hook)
+            hook(c, k);
+        if (k % 120 == solve_phase)
             assert_int_equal(skc_calib_solve(c), SKC_OK);
     }
 }
@@ -215,6 +223,106 @@ static void test_early_faults_taken_back(void **state)
     assert_int_equal(cal.slip.events, 0);
 }
 
+#if SKC_TREE_EVIDENCE
+/* The frames of the corrupted take that took a held sample back, each pair's
+** evidence just after (the mark and the closed blocks' frame count); then
+** the take without them, at the same frames. */
+#define MAX_BACK 8
+static int back_at[MAX_BACK], n_back, n_at;
+static struct skc_tree_evidence back_ev[MAX_BACK][SKC_MAX_PAIRS];
+static uint64_t back_open[MAX_BACK][SKC_MAX_PAIRS];
+
+static void evidence_back(struct skc_calib *c, int k)
+{
+    if (!c->outlier.n_late)
+        return;
+    assert_true(n_back < MAX_BACK);
+    back_at[n_back] = k;
+    for (int p = 0; p < c->n * (c->n - 1) / 2; p++) {
+        back_ev[n_back][p] = c->evidence[p];
+        back_open[n_back][p] = c->pair[p].n - c->evidence[p].mark.n;
+    }
+    n_back++;
+}
+
+static void evidence_at(struct skc_calib *c, int k)
+{
+    if (n_at >= n_back || back_at[n_at] != k)
+        return;
+    double tol = 1e-6 * (double)(n_at + 1);
+    int closed = 0;
+    for (int p = 0; p < c->n * (c->n - 1) / 2; p++) {
+        const struct skc_tree_evidence *e = &back_ev[n_at][p], *r = &c->evidence[p];
+        /* the open block holds its frames (none taken from it), the closed
+        ** ones all but the taken-back ones, mark their sums */
+        assert_int_equal(back_open[n_at][p], c->pair[p].n - r->mark.n);
+        assert_int_equal(e->mark.n, r->mark.n);
+        assert_int_equal(e->sum.n, r->sum.n);
+        for (int a = 0; a < 21; a++)
+            assert_near(e->mark.A[a], r->mark.A[a], tol);
+        assert_near(e->mark.dd, r->mark.dd, tol);
+        closed += r->sum.n > 0;
+    }
+    assert_true(closed > 0);
+    n_at++;
+}
+#endif
+
+/* The same early faults with the hierarchy inferred: held until the tree
+** is complete and stable, then taken back, the sums again those of the take
+** without them. In the build that keeps the hierarchy evidence
+** (SKC_TREE_EVIDENCE) a sample taken back leaves it too: at each frame that
+** takes one back, every pair's mark (the sums at its open block's start),
+** open block and closed blocks' frame count are the take's without it
+** (its closed sums' weight: test_tree.c). */
+static void test_early_faults_taken_back_inferred(void **state)
+{
+    (void)state;
+    static const struct fault early[] = {
+        {60, 4, {0.05, 0.0, 0.0}, {0.0, 0.0, 0.0}},  {200, 10, {0.0, -0.06, 0.0}, {0.0, 0.0, 0.0}},
+        {333, 2, {0.0, 0.0, 0.07}, {0.0, 0.0, 0.0}},  {470, 13, {0.04, 0.04, 0.0}, {0.0, 0.0, 0.0}},
+        {555, 7, {-0.05, 0.0, 0.03}, {0.0, 0.0, 0.0}},
+    };
+    int nf = (int)(sizeof early / sizeof early[0]);
+    /* solved half-way through the evidence's blocks of 1 s (120 frames), so
+    ** that a sample is taken back inside one, not as it closes */
+    solve_phase = 59;
+#if SKC_TREE_EVIDENCE
+    n_back = 0;
+    hook = evidence_back;
+#endif
+    run(&cal, 5, 0, early, nf, 1);
+    hook = NULL;
+    run(&ref, 5, 0, early, nf, 0);
+    print_message("inferred: outliers %llu (taken back %llu), %llu frames held, %llu unjudged\n",
+                  (unsigned long long)cal.rejected[SKC_POSE_OUTLIER],
+                  (unsigned long long)cal.outlier.late,
+                  (unsigned long long)cal.outlier.held_frames,
+                  (unsigned long long)cal.outlier.held_dropped);
+    assert_true(cal.outlier.late >= 2);
+    for (int i = 0; i < cal.n; i++)
+        assert_int_equal(cal.tree.parent[i], ref.tree.parent[i]);
+    double tol = 1e-6 * (double)cal.outlier.late;
+    int np = cal.n * (cal.n - 1) / 2;
+    for (int k = 0; k < np; k++) {
+        assert_int_equal(cal.pair[k].n, ref.pair[k].n);
+        for (int a = 0; a < 21; a++)
+            assert_near(cal.pair[k].A[a], ref.pair[k].A[a], tol);
+        assert_near(cal.pair[k].dd, ref.pair[k].dd, tol);
+    }
+#if SKC_TREE_EVIDENCE
+    /* each frame that took a sample back, the evidence then against the
+    ** take's without it at that frame */
+    assert_true(n_back > 0);
+    n_at = 0;
+    hook = evidence_at;
+    run(&ref, 5, 0, early, nf, 0);
+    hook = NULL;
+    assert_int_equal(n_at, n_back);
+#endif
+    solve_phase = 119;
+}
+
 /* The rule itself on one frame of a chain 0 - 1 - 2 - 3: residual beyond
 ** K rms + floor on every joint of the sensor, a neighbour fitting another. */
 static void test_rule(void **state)
@@ -345,6 +453,7 @@ int main(void)
         cmocka_unit_test(test_rule),
         cmocka_unit_test(test_fit_print),
         cmocka_unit_test(test_early_faults_taken_back),
+        cmocka_unit_test(test_early_faults_taken_back_inferred),
         cmocka_unit_test(test_corrupted_records_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -255,6 +255,71 @@ static void test_evidence_weighs_motion(void **state)
     assert_true(isinf(w));
 }
 
+/* A frame of a closed block taken back (a corrupted record found later):
+** out of mark exactly, out of the closed sums at their mean weight, the open
+** block untouched; the weight then nearer that of the evidence that never
+** had the frame than the running sums' take-back alone leaves it. */
+static void test_evidence_take_back(void **state)
+{
+    (void)state;
+    static const double c[3] = {0.05, -0.1, 0.2}, l[3] = {-0.1, 0.05, -0.15};
+    static const double off[3] = {0.0, 0.02, 0.0};
+    struct skc_tree_evidence ev, clean;
+    struct skc_pair run, ref, x;
+    /* the corrupted frame 130: its child point 3 cm off */
+    skc_pair_reset(&x);
+    two_bodies(&x, 130, 131, 0.6, c, l, off, 2.0);
+    skc_tree_evidence_reset(&ev);
+    skc_tree_evidence_reset(&clean);
+    skc_pair_reset(&run);
+    skc_pair_reset(&ref);
+    for (int b = 0; b < 4; b++) {
+        int k0 = 120 * b, k1 = k0 + 120;
+        if (b == 1) {
+            two_bodies(&run, k0, 130, 0.6, c, l, off, 0.1);
+            two_bodies(&ref, k0, 130, 0.6, c, l, off, 0.1);
+            skc_pair_merge(&run, &x);
+            two_bodies(&run, 131, k1, 0.6, c, l, off, 0.1);
+            two_bodies(&ref, 131, k1, 0.6, c, l, off, 0.1);
+        } else {
+            two_bodies(&run, k0, k1, 0.6, c, l, off, 0.1);
+            two_bodies(&ref, k0, k1, 0.6, c, l, off, 0.1);
+        }
+        skc_tree_evidence_close(&ev, &run);
+        skc_tree_evidence_close(&clean, &ref);
+    }
+    two_bodies(&run, 480, 540, 0.6, c, l, off, 0.1); /* the open block */
+    two_bodies(&ref, 480, 540, 0.6, c, l, off, 0.1);
+    struct skc_tree_evidence before = ev;
+    uint64_t open_n = run.n - ev.mark.n;
+    skc_pair_sub(&run, &x);
+    double w_alone, w, w_clean;
+    assert_int_equal(skc_tree_evidence_weight(&ev, &run, &w_alone), SKC_OK);
+    skc_tree_evidence_take_back(&ev, &x);
+    assert_int_equal(skc_tree_evidence_weight(&ev, &run, &w), SKC_OK);
+    assert_int_equal(skc_tree_evidence_weight(&clean, &ref, &w_clean), SKC_OK);
+    /* mark: exactly less x; the open block as it was */
+    struct skc_pair want = before.mark;
+    skc_pair_sub(&want, &x);
+    assert_memory_equal(&ev.mark, &want, sizeof want);
+    assert_int_equal(run.n - ev.mark.n, open_n);
+    /* the closed sums: less g x, g their mean weight */
+    double g = before.wn / (double)before.sum.n;
+    assert_int_equal(ev.sum.n, before.sum.n - 1);
+    assert_near(ev.wn, before.wn - g, 1e-12 * before.wn);
+    for (int i = 0; i < 21; i++)
+        assert_near(ev.sum.A[i], before.sum.A[i] - g * x.A[i], 1e-12 * (fabs(before.sum.A[i]) + 1));
+    for (int i = 0; i < 6; i++)
+        assert_near(ev.sum.b[i], before.sum.b[i] - g * x.b[i], 1e-12 * (fabs(before.sum.b[i]) + 1));
+    assert_near(ev.sum.dd, before.sum.dd - g * x.dd, 1e-12 * (fabs(before.sum.dd) + 1));
+    assert_int_equal(ev.sum.n, clean.sum.n);
+    print_message("weight %.4f mm; without the frame %.4f mm; the running sums' take-back "
+                  "alone %.4f mm\n", 1e3 * w, 1e3 * w_clean, 1e3 * w_alone);
+    /* nearer, not equal: block 1's own weight grew with the record in it,
+    ** and is not kept (here 0.40 mm off against 0.78 mm) */
+    assert_true(fabs(w - w_clean) < 0.6 * fabs(w_alone - w_clean));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -264,6 +329,7 @@ int main(void)
         cmocka_unit_test(test_floor_share_zero_is_the_plain_tree),
         cmocka_unit_test(test_floor_keeps_a_noisy_hub),
         cmocka_unit_test(test_evidence_weighs_motion),
+        cmocka_unit_test(test_evidence_take_back),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
