@@ -736,30 +736,6 @@ static int parse_station(const char *p, unsigned *s, const char **rest)
     return 1;
 }
 
-/* Comma-separated integers from p into v (at most cap); count, or -1. */
-static int parse_ints(const char *p, int *v, int cap)
-{
-    int n = 0;
-    while (*p) {
-        int sign = 1, x = 0, digits = 0;
-        if (*p == '-' || *p == '+')
-            sign = *p++ == '-' ? -1 : 1;
-        for (; *p >= '0' && *p <= '9' && x < 100000; p++, digits++)
-            x = x * 10 + (*p - '0');
-        if (*p == '.') /* "1.0": a float where an integer is meant */
-            for (p++; *p >= '0' && *p <= '9'; p++)
-                ;
-        if (!digits || n == cap)
-            return -1;
-        v[n++] = sign * x;
-        if (*p == ',')
-            p++;
-        else if (*p)
-            return -1;
-    }
-    return n;
-}
-
 /* A CR-terminated command in d->line. */
 static size_t line_command(struct dev *d, uint8_t *out, size_t cap)
 {
@@ -772,7 +748,7 @@ static size_t line_command(struct dev *d, uint8_t *out, size_t cap)
         if (!parse_station(d->line + 1, &s, &rest))
             return error_record(d, -3, out, cap);
         struct station *t = &d->st[s - 1];
-        int n = parse_ints(rest, v, SKC_FASTRAK_MAX_ITEMS);
+        int n = skc_wire_parse_ints(rest, v, SKC_FASTRAK_MAX_ITEMS);
         if (n < 0)
             return error_record(d, -2, out, cap);
         if (c == 'O') {

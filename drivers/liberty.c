@@ -569,29 +569,6 @@ static int parse_station(const char *p, unsigned *lo, unsigned *hi, const char *
     return 1;
 }
 
-static int parse_ints(const char *p, int *v, int cap)
-{
-    int n = 0;
-    while (*p) {
-        int sign = 1, x = 0, digits = 0;
-        if (*p == '-' || *p == '+')
-            sign = *p++ == '-' ? -1 : 1;
-        for (; *p >= '0' && *p <= '9' && x < 100000; p++, digits++)
-            x = x * 10 + (*p - '0');
-        if (*p == '.')
-            for (p++; *p >= '0' && *p <= '9'; p++)
-                ;
-        if (!digits || n == cap)
-            return -1;
-        v[n++] = sign * x;
-        if (*p == ',')
-            p++;
-        else if (*p)
-            return -1;
-    }
-    return n;
-}
-
 /* The WhoAmI answer: WHOAMI_LEN bytes of text that start with '0', what S1
 ** reads (vrpn_Tracker_Liberty.h: whoamilen = 195, the record must begin with
 ** '0'; its comment says about 196), the lines padded with blanks so that the
@@ -656,7 +633,7 @@ static enum skc_dev_event line_command(struct dev *d, uint8_t *out, size_t cap,
     case 'H': {
         if (!parse_station(d->line + 1, &lo, &hi, &rest))
             return SKC_DEV_NONE;
-        int n = parse_ints(rest, v, SKC_LIBERTY_MAX_ITEMS);
+        int n = skc_wire_parse_ints(rest, v, SKC_LIBERTY_MAX_ITEMS);
         if (n < 0)
             return SKC_DEV_NONE;
         if (c == 'H') {

@@ -108,3 +108,26 @@ int skc_wire_push(uint8_t *buf, uint16_t *len, uint8_t b, size_t head, size_t re
     }
     return *len >= rec_len;
 }
+
+int skc_wire_parse_ints(const char *p, int *v, int cap)
+{
+    int n = 0;
+    while (*p) {
+        int sign = 1, x = 0, digits = 0;
+        if (*p == '-' || *p == '+')
+            sign = *p++ == '-' ? -1 : 1;
+        for (; *p >= '0' && *p <= '9' && x < 100000; p++, digits++)
+            x = x * 10 + (*p - '0');
+        if (*p == '.') /* "1.0": a float where an integer is meant */
+            for (p++; *p >= '0' && *p <= '9'; p++)
+                ;
+        if (!digits || n == cap)
+            return -1;
+        v[n++] = sign * x;
+        if (*p == ',')
+            p++;
+        else if (*p)
+            return -1;
+    }
+    return n;
+}

@@ -62,4 +62,8 @@ int skc_wire_push(uint8_t *buf, uint16_t *len, uint8_t b, size_t head, size_t re
 void skc_wire_resync(uint8_t *buf, uint16_t *len, skc_wire_header_fn ok, const void *ctx,
                      uint64_t *skipped);
 
+/* Comma-separated integers ("1,-2,3"; "1.0" read as 1) from p into v, at
+** most cap: their count, or -1 (no digits, too many, or another byte). */
+int skc_wire_parse_ints(const char *p, int *v, int cap);
+
 #endif

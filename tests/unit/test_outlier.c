@@ -170,6 +170,41 @@ static void test_corrupted_records_refused(void **state)
     }
 }
 
+static void report_held(const char *what)
+{
+    print_message("%s: outliers %llu (taken back %llu), %llu frames held, %llu unjudged\n", what,
+                  (unsigned long long)cal.rejected[SKC_POSE_OUTLIER],
+                  (unsigned long long)cal.outlier.late,
+                  (unsigned long long)cal.outlier.held_frames,
+                  (unsigned long long)cal.outlier.held_dropped);
+}
+
+/* cal's sums are ref's to rounding: a held pose is kept in float, each
+** contribution taken back is the one added within ~1e-7 of its terms
+** (rotations' entries, positions of a few metres and their squares: up to
+** ~10), where a sample left in would leave a whole frame's (~0.01 to 10) */
+static void sums_near_ref(void)
+{
+    double tol = 1e-6 * (double)cal.outlier.late;
+    int np = cal.n * (cal.n - 1) / 2;
+    for (int k = 0; k < np; k++) {
+        assert_int_equal(cal.pair[k].n, ref.pair[k].n);
+        for (int a = 0; a < 21; a++)
+            assert_near(cal.pair[k].A[a], ref.pair[k].A[a], tol);
+        for (int a = 0; a < 6; a++)
+            assert_near(cal.pair[k].b[a], ref.pair[k].b[a], tol);
+        assert_near(cal.pair[k].dd, ref.pair[k].dd, tol);
+    }
+}
+
+/* Faults in the first seconds (before the joints settle). */
+static const struct fault early[] = {
+    {60, 4, {0.05, 0.0, 0.0}, {0.0, 0.0, 0.0}},  {200, 10, {0.0, -0.06, 0.0}, {0.0, 0.0, 0.0}},
+    {333, 2, {0.0, 0.0, 0.07}, {0.0, 0.0, 0.0}},  {470, 13, {0.04, 0.04, 0.0}, {0.0, 0.0, 0.0}},
+    {555, 7, {-0.05, 0.0, 0.03}, {0.0, 0.0, 0.0}},
+};
+#define N_EARLY ((int)(sizeof early / sizeof early[0]))
+
 /* Faults in the first seconds, before any joint has settled (the first one
 ** before the first solve): accumulated at first, held, and taken back out of
 ** the sums once the joints can judge them. The calibrator ends with the sums
@@ -179,19 +214,10 @@ static void test_corrupted_records_refused(void **state)
 static void test_early_faults_taken_back(void **state)
 {
     (void)state;
-    static const struct fault early[] = {
-        {60, 4, {0.05, 0.0, 0.0}, {0.0, 0.0, 0.0}},   {200, 10, {0.0, -0.06, 0.0}, {0.0, 0.0, 0.0}},
-        {333, 2, {0.0, 0.0, 0.07}, {0.0, 0.0, 0.0}},   {470, 13, {0.04, 0.04, 0.0}, {0.0, 0.0, 0.0}},
-        {555, 7, {-0.05, 0.0, 0.03}, {0.0, 0.0, 0.0}},
-    };
-    int nf = (int)(sizeof early / sizeof early[0]);
+    int nf = N_EARLY;
     run(&cal, 5, 1, early, nf, 1);
     run(&ref, 5, 1, early, nf, 0);
-    print_message("early: outliers %llu (taken back %llu), %llu frames held, %llu unjudged\n",
-                  (unsigned long long)cal.rejected[SKC_POSE_OUTLIER],
-                  (unsigned long long)cal.outlier.late,
-                  (unsigned long long)cal.outlier.held_frames,
-                  (unsigned long long)cal.outlier.held_dropped);
+    report_held("early");
     uint64_t other = 0;
     for (int r = 0; r < SKC_POSE_REASONS; r++)
         other += r == SKC_POSE_OUTLIER ? 0 : cal.rejected[r];
@@ -206,20 +232,7 @@ static void test_early_faults_taken_back(void **state)
             want += early[q].body == i;
         assert_int_equal(cal.sensor[i].rejected, want);
     }
-    /* a held pose is kept in float: each contribution taken back is the one
-    ** added within ~1e-7 of its terms (rotations' entries, positions of a
-    ** few metres and their squares: up to ~10), where a sample left in would
-    ** leave a whole frame's (~0.01 to 10) */
-    double tol = 1e-6 * (double)cal.outlier.late;
-    int np = cal.n * (cal.n - 1) / 2;
-    for (int k = 0; k < np; k++) {
-        assert_int_equal(cal.pair[k].n, ref.pair[k].n);
-        for (int a = 0; a < 21; a++)
-            assert_near(cal.pair[k].A[a], ref.pair[k].A[a], tol);
-        for (int a = 0; a < 6; a++)
-            assert_near(cal.pair[k].b[a], ref.pair[k].b[a], tol);
-        assert_near(cal.pair[k].dd, ref.pair[k].dd, tol);
-    }
+    sums_near_ref();
     assert_int_equal(cal.slip.events, 0);
 }
 
@@ -278,12 +291,7 @@ static void evidence_at(struct skc_calib *c, int k)
 static void test_early_faults_taken_back_inferred(void **state)
 {
     (void)state;
-    static const struct fault early[] = {
-        {60, 4, {0.05, 0.0, 0.0}, {0.0, 0.0, 0.0}},  {200, 10, {0.0, -0.06, 0.0}, {0.0, 0.0, 0.0}},
-        {333, 2, {0.0, 0.0, 0.07}, {0.0, 0.0, 0.0}},  {470, 13, {0.04, 0.04, 0.0}, {0.0, 0.0, 0.0}},
-        {555, 7, {-0.05, 0.0, 0.03}, {0.0, 0.0, 0.0}},
-    };
-    int nf = (int)(sizeof early / sizeof early[0]);
+    int nf = N_EARLY;
     /* solved half-way through the evidence's blocks of 1 s (120 frames), so
     ** that a sample is taken back inside one, not as it closes */
     solve_phase = 59;
@@ -294,22 +302,11 @@ static void test_early_faults_taken_back_inferred(void **state)
     run(&cal, 5, 0, early, nf, 1);
     hook = NULL;
     run(&ref, 5, 0, early, nf, 0);
-    print_message("inferred: outliers %llu (taken back %llu), %llu frames held, %llu unjudged\n",
-                  (unsigned long long)cal.rejected[SKC_POSE_OUTLIER],
-                  (unsigned long long)cal.outlier.late,
-                  (unsigned long long)cal.outlier.held_frames,
-                  (unsigned long long)cal.outlier.held_dropped);
+    report_held("inferred");
     assert_true(cal.outlier.late >= 2);
     for (int i = 0; i < cal.n; i++)
         assert_int_equal(cal.tree.parent[i], ref.tree.parent[i]);
-    double tol = 1e-6 * (double)cal.outlier.late;
-    int np = cal.n * (cal.n - 1) / 2;
-    for (int k = 0; k < np; k++) {
-        assert_int_equal(cal.pair[k].n, ref.pair[k].n);
-        for (int a = 0; a < 21; a++)
-            assert_near(cal.pair[k].A[a], ref.pair[k].A[a], tol);
-        assert_near(cal.pair[k].dd, ref.pair[k].dd, tol);
-    }
+    sums_near_ref();
 #if SKC_TREE_EVIDENCE
     /* each frame that took a sample back, the evidence then against the
     ** take's without it at that frame */
