@@ -174,9 +174,9 @@ uint64_t skc_outlier_judged(int n, const int *parent, uint64_t settled, uint64_t
 
 /* How far a sample leaves its own track's constant-velocity course (tr: the
 ** track before it; with one sample, standing still): in position and in
-** rotation (rad), each in the sensor's own rms of them so far (cs), which
-** this sample joins. Clean noise rarely passes 2.5 on any of 15 sensors; a
-** record moved by 3 cm does. A first sample, or one of the first
+** rotation (rad), each in the sensor's own rms of them before it (cs), which
+** this sample then joins. Clean noise rarely passes 2.5 on any of 15
+** sensors; a record moved by 3 cm does. A first sample, or one of the first
 ** SKC_OUTLIER_COURSE_MIN, has no course to judge by: it looks as bad as any. */
 static double course_score(const struct skc_pose *pose, const struct skc_pose_track *tr,
                            double time_s, struct skc_outlier_course *cs)
@@ -203,12 +203,20 @@ static double course_score(const struct skc_pose *pose, const struct skc_pose_tr
     }
     skc_mat3_tmul(Rp, pose->R, d);
     double dt = skc_v3_dist(pose->t, pred), dr = skc_rot_angle(d);
+    double score = (double)INFINITY;
+    if (cs->n >= SKC_OUTLIER_COURSE_MIN) {
+        double rt = sqrt(cs->ss_t / (double)cs->n), rr = sqrt(cs->ss_r / (double)cs->n);
+        score = fmax(rt > 0.0 ? dt / rt : 0.0, rr > 0.0 ? dr / rr : 0.0);
+        /* a departure joins the rms at most SKC_OUTLIER_K of it: a corrupted
+        ** record early on would swell it (a 3 cm one in ten samples, to 9 mm)
+        ** and hide the next */
+        dt = fmin(dt, SKC_OUTLIER_K * rt);
+        dr = fmin(dr, SKC_OUTLIER_K * rr);
+    }
     cs->ss_t += dt * dt;
     cs->ss_r += dr * dr;
-    if (++cs->n < SKC_OUTLIER_COURSE_MIN)
-        return (double)INFINITY;
-    double rt = sqrt(cs->ss_t / (double)cs->n), rr = sqrt(cs->ss_r / (double)cs->n);
-    return fmax(rt > 0.0 ? dt / rt : 0.0, rr > 0.0 ? dr / rr : 0.0);
+    cs->n++;
+    return score;
 }
 
 /* How bad a frame looks for the sensors of judge: the worst ratio of a
@@ -239,12 +247,10 @@ static double frame_score(int n, const int *parent, const struct skc_joint *join
     return worst < 0.0 ? fallback : worst;
 }
 
-/* A print of what frame_score reads of the fit (the tree, each joint's type,
-** rms and centres): a held frame scored under the same print scores the same
-** again, so it is decoded and scored again only when the fit has changed
-** (a solve, a restart), not on every frame that comes while the store is
-** full. Never 0. */
-static uint64_t fit_print(int n, const int *parent, const struct skc_joint *joint)
+/* A held frame scored under the same print scores the same again, so it is
+** decoded and scored again only when the fit has changed (a solve, a
+** restart), not on every frame that comes while the store is full. */
+uint64_t skc_outlier_fit_print(int n, const int *parent, const struct skc_joint *joint)
 {
     uint64_t h = 0x9e3779b97f4a7c15u;
     if (!joint)
@@ -277,7 +283,7 @@ void skc_outlier_hold(struct skc_outlier *o, uint64_t frame, int n, const int *p
     if (k == SKC_OUTLIER_HOLD) {
         /* full: the best-looking frame (by the fit as it is now) goes */
         double best = (double)INFINITY;
-        uint64_t print = fit_print(n, parent, joint);
+        uint64_t print = skc_outlier_fit_print(n, parent, joint);
         for (int m = 0; m < o->n_held; m++) {
             struct skc_outlier_held *h = &o->held[m];
             if (h->scored_by != print) {

@@ -6,6 +6,8 @@
 #include "testutil.h"
 
 #include "skelcal/calib.h"
+#include "skelcal/outlier.h"
+#include "skelcal/tree.h"
 #include "synth.h"
 
 static struct skc_calib cal, ref;
@@ -18,6 +20,11 @@ struct fault {
     double d[3];    /* added to the position, m */
     double turn[3]; /* or a turn in the sensor's frame (rotation vector, rad) */
 };
+
+/* Called after each frame k of run(), when set; run() solves after frame k
+** when k % 120 is solve_phase. */
+static void (*hook)(struct skc_calib *c, int k);
+static int solve_phase = 119;
 
 /* A 60 s noisy take of the synthetic human, solving every second, with
 ** faults[] applied (corrupt: 1) or their samples left out (corrupt: 0). */
@@ -65,7 +72,9 @@ static void run(struct skc_calib *c, uint64_t seed, int given, const struct faul
             }
         }
         assert_int_equal(skc_calib_add_frame(c, &f), SKC_OK);
-        if (k % 120 == 119)
+        if (hook)
+            hook(c, k);
+        if (k % 120 == solve_phase)
             assert_int_equal(skc_calib_solve(c), SKC_OK);
     }
 }
@@ -161,6 +170,41 @@ static void test_corrupted_records_refused(void **state)
     }
 }
 
+static void report_held(const char *what)
+{
+    print_message("%s: outliers %llu (taken back %llu), %llu frames held, %llu unjudged\n", what,
+                  (unsigned long long)cal.rejected[SKC_POSE_OUTLIER],
+                  (unsigned long long)cal.outlier.late,
+                  (unsigned long long)cal.outlier.held_frames,
+                  (unsigned long long)cal.outlier.held_dropped);
+}
+
+/* cal's sums are ref's to rounding: a held pose is kept in float, each
+** contribution taken back is the one added within ~1e-7 of its terms
+** (rotations' entries, positions of a few metres and their squares: up to
+** ~10), where a sample left in would leave a whole frame's (~0.01 to 10) */
+static void sums_near_ref(void)
+{
+    double tol = 1e-6 * (double)cal.outlier.late;
+    int np = cal.n * (cal.n - 1) / 2;
+    for (int k = 0; k < np; k++) {
+        assert_int_equal(cal.pair[k].n, ref.pair[k].n);
+        for (int a = 0; a < 21; a++)
+            assert_near(cal.pair[k].A[a], ref.pair[k].A[a], tol);
+        for (int a = 0; a < 6; a++)
+            assert_near(cal.pair[k].b[a], ref.pair[k].b[a], tol);
+        assert_near(cal.pair[k].dd, ref.pair[k].dd, tol);
+    }
+}
+
+/* Faults in the first seconds (before the joints settle). */
+static const struct fault early[] = {
+    {60, 4, {0.05, 0.0, 0.0}, {0.0, 0.0, 0.0}},  {200, 10, {0.0, -0.06, 0.0}, {0.0, 0.0, 0.0}},
+    {333, 2, {0.0, 0.0, 0.07}, {0.0, 0.0, 0.0}},  {470, 13, {0.04, 0.04, 0.0}, {0.0, 0.0, 0.0}},
+    {555, 7, {-0.05, 0.0, 0.03}, {0.0, 0.0, 0.0}},
+};
+#define N_EARLY ((int)(sizeof early / sizeof early[0]))
+
 /* Faults in the first seconds, before any joint has settled (the first one
 ** before the first solve): accumulated at first, held, and taken back out of
 ** the sums once the joints can judge them. The calibrator ends with the sums
@@ -170,19 +214,10 @@ static void test_corrupted_records_refused(void **state)
 static void test_early_faults_taken_back(void **state)
 {
     (void)state;
-    static const struct fault early[] = {
-        {60, 4, {0.05, 0.0, 0.0}, {0.0, 0.0, 0.0}},   {200, 10, {0.0, -0.06, 0.0}, {0.0, 0.0, 0.0}},
-        {333, 2, {0.0, 0.0, 0.07}, {0.0, 0.0, 0.0}},   {470, 13, {0.04, 0.04, 0.0}, {0.0, 0.0, 0.0}},
-        {555, 7, {-0.05, 0.0, 0.03}, {0.0, 0.0, 0.0}},
-    };
-    int nf = (int)(sizeof early / sizeof early[0]);
+    int nf = N_EARLY;
     run(&cal, 5, 1, early, nf, 1);
     run(&ref, 5, 1, early, nf, 0);
-    print_message("early: outliers %llu (taken back %llu), %llu frames held, %llu unjudged\n",
-                  (unsigned long long)cal.rejected[SKC_POSE_OUTLIER],
-                  (unsigned long long)cal.outlier.late,
-                  (unsigned long long)cal.outlier.held_frames,
-                  (unsigned long long)cal.outlier.held_dropped);
+    report_held("early");
     uint64_t other = 0;
     for (int r = 0; r < SKC_POSE_REASONS; r++)
         other += r == SKC_POSE_OUTLIER ? 0 : cal.rejected[r];
@@ -197,21 +232,92 @@ static void test_early_faults_taken_back(void **state)
             want += early[q].body == i;
         assert_int_equal(cal.sensor[i].rejected, want);
     }
-    /* a held pose is kept in float: each contribution taken back is the one
-    ** added within ~1e-7 of its terms (rotations' entries, positions of a
-    ** few metres and their squares: up to ~10), where a sample left in would
-    ** leave a whole frame's (~0.01 to 10) */
-    double tol = 1e-6 * (double)cal.outlier.late;
-    int np = cal.n * (cal.n - 1) / 2;
-    for (int k = 0; k < np; k++) {
-        assert_int_equal(cal.pair[k].n, ref.pair[k].n);
-        for (int a = 0; a < 21; a++)
-            assert_near(cal.pair[k].A[a], ref.pair[k].A[a], tol);
-        for (int a = 0; a < 6; a++)
-            assert_near(cal.pair[k].b[a], ref.pair[k].b[a], tol);
-        assert_near(cal.pair[k].dd, ref.pair[k].dd, tol);
-    }
+    sums_near_ref();
     assert_int_equal(cal.slip.events, 0);
+}
+
+#if SKC_TREE_EVIDENCE
+/* The frames of the corrupted take that took a held sample back, each pair's
+** evidence just after (the mark and the closed blocks' frame count); then
+** the take without them, at the same frames. */
+#define MAX_BACK 8
+static int back_at[MAX_BACK], n_back, n_at;
+static struct skc_tree_evidence back_ev[MAX_BACK][SKC_MAX_PAIRS];
+static uint64_t back_open[MAX_BACK][SKC_MAX_PAIRS];
+
+static void evidence_back(struct skc_calib *c, int k)
+{
+    if (!c->outlier.n_late)
+        return;
+    assert_true(n_back < MAX_BACK);
+    back_at[n_back] = k;
+    for (int p = 0; p < c->n * (c->n - 1) / 2; p++) {
+        back_ev[n_back][p] = c->evidence[p];
+        back_open[n_back][p] = c->pair[p].n - c->evidence[p].mark.n;
+    }
+    n_back++;
+}
+
+static void evidence_at(struct skc_calib *c, int k)
+{
+    if (n_at >= n_back || back_at[n_at] != k)
+        return;
+    double tol = 1e-6 * (double)(n_at + 1);
+    int closed = 0;
+    for (int p = 0; p < c->n * (c->n - 1) / 2; p++) {
+        const struct skc_tree_evidence *e = &back_ev[n_at][p], *r = &c->evidence[p];
+        /* the open block holds its frames (none taken from it), the closed
+        ** ones all but the taken-back ones, mark their sums */
+        assert_int_equal(back_open[n_at][p], c->pair[p].n - r->mark.n);
+        assert_int_equal(e->mark.n, r->mark.n);
+        assert_int_equal(e->sum.n, r->sum.n);
+        for (int a = 0; a < 21; a++)
+            assert_near(e->mark.A[a], r->mark.A[a], tol);
+        assert_near(e->mark.dd, r->mark.dd, tol);
+        closed += r->sum.n > 0;
+    }
+    assert_true(closed > 0);
+    n_at++;
+}
+#endif
+
+/* The same early faults with the hierarchy inferred: held until the tree
+** is complete and stable, then taken back, the sums again those of the take
+** without them. In the build that keeps the hierarchy evidence
+** (SKC_TREE_EVIDENCE) a sample taken back leaves it too: at each frame that
+** takes one back, every pair's mark (the sums at its open block's start),
+** open block and closed blocks' frame count are the take's without it
+** (its closed sums' weight: test_tree.c). */
+static void test_early_faults_taken_back_inferred(void **state)
+{
+    (void)state;
+    int nf = N_EARLY;
+    /* solved half-way through the evidence's blocks of 1 s (120 frames), so
+    ** that a sample is taken back inside one, not as it closes */
+    solve_phase = 59;
+#if SKC_TREE_EVIDENCE
+    n_back = 0;
+    hook = evidence_back;
+#endif
+    run(&cal, 5, 0, early, nf, 1);
+    hook = NULL;
+    run(&ref, 5, 0, early, nf, 0);
+    report_held("inferred");
+    assert_true(cal.outlier.late >= 2);
+    for (int i = 0; i < cal.n; i++)
+        assert_int_equal(cal.tree.parent[i], ref.tree.parent[i]);
+    sums_near_ref();
+#if SKC_TREE_EVIDENCE
+    /* each frame that took a sample back, the evidence then against the
+    ** take's without it at that frame */
+    assert_true(n_back > 0);
+    n_at = 0;
+    hook = evidence_at;
+    run(&ref, 5, 0, early, nf, 0);
+    hook = NULL;
+    assert_int_equal(n_at, n_back);
+#endif
+    solve_phase = 119;
 }
 
 /* The rule itself on one frame of a chain 0 - 1 - 2 - 3: residual beyond
@@ -278,11 +384,73 @@ static void test_rule(void **state)
     assert_int_equal(skc_outlier_frame(&o, 4, parent, j, judged, all, p), 8);
 }
 
+/* The fit's print (skc_outlier_fit_print): what a held frame's score reads
+** of the fit, the tree and each joint's type, rms, c and l. Any of them
+** changed on any joint changes it, restored restores it; what the score
+** does not read (a joint's sigma, frame count, axis, singular values; the
+** joints past n) leaves it. */
+static void test_fit_print(void **state)
+{
+    (void)state;
+    enum { N = SKC_MAX_SENSORS < 5 ? SKC_MAX_SENSORS : 5 };
+    static struct skc_joint j[SKC_MAX_SENSORS];
+    int parent[SKC_MAX_SENSORS];
+    memset(j, 0, sizeof j);
+    uint64_t r = 42;
+    for (int k = 0; k < SKC_MAX_SENSORS; k++) {
+        parent[k] = k - 1;
+        j[k].type = k % 2 ? SKC_JOINT_BALL : SKC_JOINT_HINGE;
+        j[k].rms_m = 0.001 + 0.001 * synth_uniform(&r);
+        j[k].sigma_m = 0.002;
+        j[k].n = 700;
+        for (int a = 0; a < 3; a++) {
+            j[k].c[a] = synth_uniform(&r) - 0.5;
+            j[k].l[a] = synth_uniform(&r) - 0.5;
+        }
+    }
+    const uint64_t p0 = skc_outlier_fit_print(N, parent, j);
+    assert_true(p0 != 0 && p0 != 1);
+    assert_int_equal(skc_outlier_fit_print(N, parent, j), p0);
+    assert_int_equal(skc_outlier_fit_print(N, parent, NULL), 1);
+    for (int k = 0; k < N; k++) {
+        double *field[7] = {&j[k].rms_m, &j[k].c[0], &j[k].c[1], &j[k].c[2],
+                            &j[k].l[0],  &j[k].l[1], &j[k].l[2]};
+        for (int f = 0; f < 7; f++) {
+            double was = *field[f];
+            *field[f] = nextafter(was, 1.0); /* the smallest change there is */
+            assert_true(skc_outlier_fit_print(N, parent, j) != p0);
+            *field[f] = was;
+            assert_int_equal(skc_outlier_fit_print(N, parent, j), p0);
+        }
+        enum skc_joint_type t = j[k].type;
+        j[k].type = SKC_JOINT_UNDETERMINED;
+        assert_true(skc_outlier_fit_print(N, parent, j) != p0);
+        j[k].type = t;
+        parent[k] = k == 0 ? 1 : -1; /* the tree */
+        assert_true(skc_outlier_fit_print(N, parent, j) != p0);
+        parent[k] = k - 1;
+        /* what the score does not read */
+        j[k].sigma_m *= 3.0;
+        j[k].n += 120;
+        j[k].axis_c[0] = 1.0;
+        j[k].sv[0] = 9.0;
+        assert_int_equal(skc_outlier_fit_print(N, parent, j), p0);
+    }
+    if (N < SKC_MAX_SENSORS) { /* a joint past n */
+        j[N].rms_m *= 2.0;
+        parent[N] = -1;
+        assert_int_equal(skc_outlier_fit_print(N, parent, j), p0);
+    }
+    assert_int_equal(skc_outlier_fit_print(N, parent, j), p0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_rule),
+        cmocka_unit_test(test_fit_print),
         cmocka_unit_test(test_early_faults_taken_back),
+        cmocka_unit_test(test_early_faults_taken_back_inferred),
         cmocka_unit_test(test_corrupted_records_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

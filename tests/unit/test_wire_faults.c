@@ -9,7 +9,10 @@
 **     address never puts one sensor's pose on another);
 **   - no accepted sample more than 5 sigma (its joint's rms in the clean run)
 **     off any joint;
-**   - every joint within 0.5 mm of the clean run.
+**   - every joint within 0.5 mm of the clean run;
+**   - no sample beyond 5 sigma of the first seconds, before the joints can
+**     tell, left in once they can (with the host's early-seconds store:
+**     SKC_OUTLIER_HOLD 24; with the chips' 12 they are counted).
 */
 #include "testutil.h"
 
@@ -163,12 +166,20 @@ static void on_frame(void *ctx, const struct skc_frame *f)
     int best_n = 0, n_ok = 0;
     for (int i = 0; i < n_sensors; i++)
         n_ok += (int)(ok >> i & 1u);
+    double best_d = 0.0;
     for (size_t k = J.next ? J.next - 1 : 0; k < n_sent && k < J.next + 40; k++) {
         int m = 0;
-        for (int i = 0; i < n_sensors; i++)
-            m += (ok >> i & 1u) && dist(c->last[i].t, sent[k].sample[i].t_m) < 0.002;
-        if (m > best_n) {
+        double d = 0.0; /* of those, how far in all: equal counts, the nearer */
+        for (int i = 0; i < n_sensors; i++) {
+            double di = (ok >> i & 1u) ? dist(c->last[i].t, sent[k].sample[i].t_m) : 1.0;
+            if (di < 0.002) {
+                m++;
+                d += di;
+            }
+        }
+        if (m > best_n || (m > 0 && m == best_n && d < best_d)) {
             best_n = m;
+            best_d = d;
             best = k;
         }
     }
@@ -222,7 +233,13 @@ static void run(struct skc_calib *c, const char *tracker, const struct skc_drive
 
 static void faults(const char *tracker, const struct skc_driver_opts *o, int n, int seeds)
 {
-    for (int seed = 1; seed <= seeds; seed++) {
+    const char *from = getenv("SKC_FAULT_SEED_FROM");
+    int first = from && atoi(from) > 0 ? atoi(from) : 1;
+    const char *only = getenv("SKC_FAULT_TRACKER");
+    if (only && *only && strcmp(only, tracker) != 0)
+        return;
+    int left_all = 0;
+    for (int seed = first; seed <= seeds; seed++) {
         make_take(n, (uint64_t)seed);
         encode(tracker, o);
         judging = 0;
@@ -290,14 +307,25 @@ static void faults(const char *tracker, const struct skc_driver_opts *o, int n, 
         assert_true(cal.frames <= n_sent);
         assert_int_equal(J.phantom, 0);
         assert_int_equal(J.far, 0);
+        /* the store of the first seconds takes back every one that stayed in
+        ** at the host's 24; a smaller one (the chips' 12) only those among
+        ** its worst-looking frames: counted, not promised */
+#if SKC_OUTLIER_HOLD >= 24
         assert_int_equal(left, 0);
+#endif
+        left_all += left;
         assert_true(worst < 5e-4);
     }
+    print_message("%s: %d samples beyond 5 sigma of the first seconds left in over seeds "
+                  "%d to %d (the store holds %d frames)\n", tracker, left_all, first, seeds,
+                  SKC_OUTLIER_HOLD);
     free(wire);
     wire = NULL;
 }
 
-/* Seeds per tracker: 3, or $SKC_FAULT_SEEDS (make test-faults runs 10). */
+/* Seeds per tracker: 1 .. 3, or 1 .. $SKC_FAULT_SEEDS (make test-faults runs
+** 20); $SKC_FAULT_SEED_FROM the first, $SKC_FAULT_TRACKER one tracker only
+** (to look at one seed). */
 static int seeds(void)
 {
     const char *e = getenv("SKC_FAULT_SEEDS");
