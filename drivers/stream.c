@@ -92,8 +92,14 @@ static void deliver(struct skc_stream *s, const struct skc_frame *src, double no
     s->ticks++;
     s->last_t = t;
     s->stamped = !isnan(src->time_s);
-    if (s->skip && t <= s->skip_until_s)
+    if (s->skip && t <= s->skip_until_s) {
+        s->broken = 0; /* the checkpoint's tracks are from after any break */
         return;
+    }
+    if (s->broken) {
+        skc_calib_track_break(s->cal); /* the sensors moved on unseen */
+        s->broken = 0;
+    }
     f->time_s = t;
     f->present = 0;
     for (unsigned k = 0; k < SKC_MAX_SENSORS; k++) {
@@ -165,12 +171,23 @@ skc_status skc_stream_restart(struct skc_stream *s, double now_s)
     s->base = total;
     s->base.bad_records -= s->framer.disordered; /* the framer keeps its own count */
     s->gaps++;
+    s->gap_frames = 0;
+    s->broken = 1;
     s->gap_take_s = s->rate_hz > 0.0 ? (double)s->ticks / s->rate_hz : s->cal->last_time_s;
     if (s->stamped)
         s->gap_take_s = s->last_t;
     s->rebase = 1;
     s->opts.keep_clock = 1;
     return skc_parser_init(&s->parser, s->parser.drv->name, &s->opts);
+}
+
+void skc_stream_gap(struct skc_stream *s, uint64_t frames)
+{
+    s->gap_frames = 0;
+    if (s->stamped || !(s->rate_hz > 0.0))
+        return; /* the source's own time stamps count the gap */
+    s->ticks += frames;
+    s->gap_frames = frames;
 }
 
 void skc_stream_resume(struct skc_stream *s)

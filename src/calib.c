@@ -442,6 +442,12 @@ static int first_mirrored(const struct skc_calib *c, const struct skc_frame *f, 
     return median_dist(dm, m) + SKC_HEMI_BODY_MARGIN_M < median_dist(da, m);
 }
 
+void skc_calib_track_break(struct skc_calib *c)
+{
+    for (int i = 0; i < c->n; i++)
+        skc_pose_track_init(&c->sensor[i].track);
+}
+
 skc_status skc_calib_add_frame(struct skc_calib *c, const struct skc_frame *f)
 {
     static const uint64_t one = 1;

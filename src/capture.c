@@ -21,6 +21,9 @@ skc_status skc_capture_meta_write(FILE *f, const struct skc_capture_meta *m)
     for (int i = 0; i < m->n_restarts && i < SKC_CAPTURE_RESTARTS; i++)
         fprintf(f, "%s%llu%s", i ? "," : "restarts=", (unsigned long long)m->restart[i],
                 i + 1 < m->n_restarts ? "" : "\n");
+    for (int i = 0; i < m->n_restarts && i < SKC_CAPTURE_RESTARTS; i++)
+        fprintf(f, "%s%llu%s", i ? "," : "gap_frames=", (unsigned long long)m->gap_frames[i],
+                i + 1 < m->n_restarts ? "" : "\n");
     return ferror(f) ? SKC_ERR_IO : SKC_OK;
 }
 
@@ -61,20 +64,21 @@ int skc_capture_addresses(const char *s, size_t n, uint8_t out[SKC_MAX_SENSORS])
     return k;
 }
 
-/* "0,4096": ascending offsets into m->restart; 0 if malformed. */
-static int restarts(const char *s, size_t n, struct skc_capture_meta *m)
+/* "0,4096": numbers into out[0..], *count of them, ascending if asked; 0 if
+** malformed. */
+static int u64_list(const char *s, size_t n, uint64_t *out, int *count, int ascending)
 {
     size_t i = 0;
-    m->n_restarts = 0;
+    *count = 0;
     while (i < n) {
         uint64_t v = 0;
         size_t start = i;
         while (i < n && s[i] >= '0' && s[i] <= '9' && v < UINT64_MAX / 10 - 9)
             v = v * 10u + (uint64_t)(s[i++] - '0');
-        if (i == start || m->n_restarts >= SKC_CAPTURE_RESTARTS || (i < n && s[i] != ',') ||
-            (m->n_restarts && v < m->restart[m->n_restarts - 1]))
+        if (i == start || *count >= SKC_CAPTURE_RESTARTS || (i < n && s[i] != ',') ||
+            (ascending && *count && v < out[*count - 1]))
             return 0;
-        m->restart[m->n_restarts++] = v;
+        out[(*count)++] = v;
         if (i < n && ++i == n)
             return 0; /* a trailing comma */
     }
@@ -84,6 +88,7 @@ static int restarts(const char *s, size_t n, struct skc_capture_meta *m)
 skc_status skc_capture_meta_parse(const char *text, size_t len, struct skc_capture_meta *m)
 {
     memset(m, 0, sizeof *m);
+    int n_gaps = 0;
     size_t pos = 0;
     while (pos < len) {
         size_t end = pos;
@@ -120,9 +125,15 @@ skc_status skc_capture_meta_parse(const char *text, size_t len, struct skc_captu
             if (!skc_capture_addresses(v, vl, m->fob_address))
                 return SKC_ERR_PROTO;
         } else if (kl == 8 && !memcmp(line, "restarts", 8)) {
-            if (!restarts(v, vl, m))
+            if (!u64_list(v, vl, m->restart, &m->n_restarts, 1))
+                return SKC_ERR_PROTO;
+        } else if (kl == 10 && !memcmp(line, "gap_frames", 10)) {
+            if (!u64_list(v, vl, m->gap_frames, &n_gaps, 0))
                 return SKC_ERR_PROTO;
         }
     }
+    /* one count per restart, or none (0 each: a capture written before) */
+    if (n_gaps && n_gaps != m->n_restarts)
+        return SKC_ERR_PROTO;
     return m->tracker[0] ? SKC_OK : SKC_ERR_PROTO;
 }

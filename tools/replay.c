@@ -56,6 +56,7 @@ skc_status skc_replay_feed(struct skc_stream *s, const char *path,
                 snprintf(err, errcap, "%s: a restart mark in a source that cannot restart", path);
                 return SKC_ERR_PROTO;
             }
+            skc_stream_gap(s, meta->gap_frames[next]); /* as the live clock counted it */
             next++;
         }
         if (next < n && meta->restart[next] - at < want)

@@ -27,7 +27,8 @@
 **                   tracker again; the take goes on where it stopped
 **   unplug=S@T      the same, but the tracker samples on meanwhile: the
 **                   frames of those S seconds of take are lost, the take goes
-**                   on after them
+**                   on after them; at the tracker's pace (no --fast) also
+**                   those until the host has started the stream again
 **   mute=NAME@T     sensor NAME stops reporting from take time T
 **   seed=N          the fault generator's seed (default 1)
 **
@@ -577,6 +578,7 @@ int main(int argc, char **argv)
     size_t next_frame = 0, next_byte = 0;
     uint64_t sent_records = 0;
     double t_stream = -1.0, t0_take = raw ? 0.0 : frames[0].t;
+    double unplugged_at = -1.0; /* unplugged: when its frame 0 was due, -1 = not */
     size_t raw_chunk = (size_t)fmax(1.0, baud / 10.0 / 100.0); /* 10 ms of line time */
     while (!stop_flag && (raw ? next_byte < data_len : next_frame < n_frames)) {
         if ((idle = given_up(idle_timeout)) != 0)
@@ -605,6 +607,21 @@ int main(int argc, char **argv)
             flush_out();
             continue;
         }
+        if (t_stream < 0 && unplugged_at >= 0 && !fast && !raw) {
+            /* at the tracker's pace it sampled on in real time until the
+            ** host started the stream again, its reconnect included: those
+            ** frames are lost too, as from a real tracker */
+            size_t lost = 0;
+            double now = skc_cli_mono_s();
+            while (next_frame < n_frames && unplugged_at + (double)next_frame / rate < now) {
+                next_frame++;
+                lost++;
+            }
+            unplugged_at = -1.0;
+            if (!quiet)
+                fprintf(stderr, "skelcal-rig: streaming again; %zu more frames lost while the "
+                                "host reconnected\n", lost);
+        }
         if (t_stream < 0) /* (re)started: the next frame is due now */
             t_stream = skc_cli_mono_s() - (raw ? (double)next_byte / (baud / 10.0)
                                        : (double)next_frame / rate);
@@ -631,6 +648,8 @@ int main(int argc, char **argv)
         }
         if (fl.hangup_t >= 0 && !fl.hangup_done && take_t >= fl.hangup_t) {
             fl.hangup_done = 1;
+            if (fl.unplug)
+                unplugged_at = t_stream; /* when frame 0 was due: its clock runs on */
             pty_close(&pt);
             /* gone from the link too: a closed pty's number is soon another
             ** program's, and a host must not reach that one meanwhile */

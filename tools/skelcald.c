@@ -196,6 +196,10 @@ struct daemon {
     uint64_t frames_at_summary;
     double last_summary, last_checkpoint;
     double lost_at;           /* skc_cli_mono_s() when the device was last lost */
+    double last_read_at;      /* skc_cli_mono_s() after the last read that had bytes */
+    int gap_open;             /* 1: lost after bytes; the first bytes after the
+                              ** reconnect measure the gap (count_gap) */
+    int gap_mark;             /* the gap's restart in meta.restart, -1 = none */
     int resumed;              /* the accumulators came from a checkpoint */
     int checkpoint_kept_in_place; /* a refused one could not be moved aside */
     struct skc_watch watch;
@@ -429,8 +433,45 @@ static void lose_port(const char *why)
     event_simple("device_lost", "port", d.o.port, "reason", why);
     if (skc_stream_restart(&stream, skc_cli_mono_s() - d.t0) != SKC_OK)
         event_simple("warning", "what", "parser restart failed", NULL, NULL);
+    int marks = d.meta.n_restarts;
     mark_restart();
+    d.gap_open = d.last_read_at > 0.0;
+    d.gap_mark = d.meta.n_restarts > marks ? d.meta.n_restarts - 1 : -1;
     d.next_retry = skc_cli_mono_s() + d.backoff;
+}
+
+/* The first bytes since a reconnect arrived at now: a tracker without a
+** counter of its own (FOB, Fastrak) sampled on while nobody read, and the
+** only measure of how long is the wall clock, taken once here: the first
+** frame after the gap is round(gap x rate) frames after the last before it,
+** the gap from the arrival of the one to that of the other. The count goes
+** into the take's clock and the capture's .meta, so every replay of the
+** capture (skelcal-solve, the end-of-take pass, a resumed take) counts the
+** same frames. */
+static void count_gap(double now)
+{
+    d.gap_open = 0;
+    double gap = now - d.last_read_at;
+    long long n = llround(gap * stream.rate_hz) - 1;
+    skc_stream_gap(&stream, n > 0 ? (uint64_t)n : 0);
+    if (stream.stamped)
+        return; /* the tracker's own time stamps carry the gap */
+    if (d.gap_mark >= 0 && d.capture) {
+        d.meta.gap_frames[d.gap_mark] = stream.gap_frames;
+        if (write_capture_meta(0) != 0)
+            event_simple("warning", "what", "cannot write the capture's .meta", "path",
+                         d.o.capture);
+    }
+    char at[32], g[32];
+    snprintf(at, sizeof at, "%.6f", stream.rate_hz > 0.0 ? (double)stream.ticks / stream.rate_hz
+                                                         : 0.0);
+    snprintf(g, sizeof g, "%.3f", gap);
+    struct skc_line l;
+    skc_line_begin(&l, wall_s(), "clock_gap");
+    skc_line_int(&l, "frames", (long long)stream.gap_frames);
+    skc_line_str(&l, "gap_s", g);
+    skc_line_str(&l, "take_s", at);
+    emit(NULL, skc_line_end(&l));
 }
 
 /* After a solve the stream ran on the take's cadence (or the final one). */
@@ -1320,6 +1361,10 @@ int main(int argc, char **argv)
             size_t got = 0;
             skc_status st = skc_serial_read(&d.port, buf, sizeof buf, &got);
             if (got) {
+                double at = skc_cli_mono_s();
+                if (d.gap_open)
+                    count_gap(at);
+                d.last_read_at = at;
                 open_capture();
                 if (d.capture)
                     d.capture_bytes += got;

@@ -144,6 +144,12 @@ skc_status skc_calib_merge(struct skc_calib *dst, struct skc_calib *src, int *ba
 ** take, looking back over it (tools/replay.h). */
 int skc_calib_watched(const struct skc_calib *c, int child);
 
+/* The input broke off and resumed (a tracker reconnected): what each sensor
+** did meanwhile is unknown, so its next sample starts its track afresh, its
+** hemisphere judged against the rest of the suit as a first sample's, not
+** from a course the gap has cut. */
+void skc_calib_track_break(struct skc_calib *c);
+
 /* Solve: every accumulated pair (INFER: weights, MST, orientation), then each
 ** tree joint, then each hinge's centre placed on its axis (skelcal/hinge.h).
 ** SKC_ERR_ARG when the given hierarchy has a cycle or no root. */

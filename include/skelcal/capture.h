@@ -17,6 +17,10 @@
 **   restarts=40960,81920    (byte offsets where the live parser started
 **                            afresh: a hang-up, a resume; a replay restarts
 **                            there too, so it frames the bytes alike)
+**   gap_frames=0,212        (one per restart: the frames a tracker without a
+**                            counter of its own sent across that gap, the
+**                            wall-clock gap x rate measured live once; a
+**                            replay counts them into the take's clock too)
 */
 #ifndef SKELCAL_CAPTURE_H
 #define SKELCAL_CAPTURE_H
@@ -38,6 +42,8 @@ struct skc_capture_meta {
     uint8_t fob_address[SKC_MAX_SENSORS]; /* FOB: each sensor's FBB address as
                          ** start-up found it; all 0 = none written (1..n) */
     uint64_t restart[SKC_CAPTURE_RESTARTS]; /* ascending byte offsets */
+    uint64_t gap_frames[SKC_CAPTURE_RESTARTS]; /* per restart: frames across it
+                         ** the clock counts (skc_stream_gap); 0 = none */
     int n_restarts;
 };
 
@@ -45,7 +51,8 @@ struct skc_capture_meta {
 skc_status skc_capture_meta_write(FILE *f, const struct skc_capture_meta *m) SKC_CHECK;
 
 /* Parse OUT.meta text. Unknown keys are ignored (newer writers); a line
-** without '=' or a bad number is SKC_ERR_PROTO; a missing tracker too. */
+** without '=' or a bad number is SKC_ERR_PROTO; a missing tracker too, and a
+** gap_frames list whose count is not the restarts'. */
 skc_status skc_capture_meta_parse(const char *text, size_t len,
                                   struct skc_capture_meta *m) SKC_CHECK;
 

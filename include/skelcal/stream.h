@@ -44,11 +44,16 @@ struct skc_stream {
                                        ** the checkpoint holds them already) */
     double skip_until_s;
     double gap_take_s;                 /* take time of the last one */
+    uint64_t gap_frames;               /* frames skc_stream_gap counted into the
+                                       ** clock across the last gap */
     double last_t;                     /* take time of the last frame clocked */
     double time_offset_s;              /* added to a source's own timestamps: 0
                                        ** unless they began again after a gap
                                        ** (the tracker was switched off) */
     int rebase;                        /* 1: since a restart, no timestamped frame */
+    int broken;                        /* 1: since a restart, no frame reached the
+                                       ** calibrator (its tracks break at the next,
+                                       ** skc_calib_track_break) */
     int stamped;                       /* 1: the last frame had its source's time */
     uint64_t frames;                   /* frames passed to the calibrator */
     uint64_t unknown_sensors;          /* samples whose sensor could not be named */
@@ -74,8 +79,9 @@ skc_status skc_stream_init(struct skc_stream *s, struct skc_calib *cal, const ch
 ** same bytes.
 **
 ** The take's clock: frames without a time of their own (FOB, Fastrak) are
-** stamped from the tracker's rate and the frames framed so far, t = k /
-** rate_hz; timestamps a source carries (CSV, Liberty's counter) win.
+** stamped from the tracker's rate and the frames framed so far (with those
+** counted across gaps, skc_stream_gap), t = k / rate_hz; timestamps a
+** source carries (CSV, Liberty's counter) win.
 ** The cadence: with solve_interval_s > 0 the stream solves (skc_calib_solve,
 ** then on_solve) at the first frame at or past first_time_s + k *
 ** solve_interval_s for k = 1, 2, ...: the slip watch, restarts and guidance
@@ -84,12 +90,22 @@ void skc_stream_feed(struct skc_stream *s, const uint8_t *buf, size_t len, doubl
 
 /* The tracker reconnected: the frame in progress is delivered, the parser
 ** starts afresh (its counters carried over), the take's clock continues
-** from the last frame (the gap is counted in gaps, at gap_take_s). A tracker
+** from the last frame (the gap is counted in gaps, at gap_take_s), and the
+** sensors' tracks start afresh at the next frame the calibrator gets
+** (skc_calib_track_break: their hemispheres judged again). A tracker
 ** with a timestamp of its own is started without zeroing it (keep_clock),
 ** so the frames sampled while nobody read stay on the clock; should its
 ** timestamps begin again below the last frame's (it was switched off), they
 ** are moved on to continue one frame after it. */
 skc_status skc_stream_restart(struct skc_stream *s, double now_s) SKC_CHECK;
+
+/* The frames a tracker without a counter of its own (FOB, Fastrak) sent
+** across the gap since the last restart, while nobody read: counted into the
+** clock, so the first frame after the gap is at (k + frames + 1) / rate_hz
+** for the last frame k before it. The daemon measures them once, at the
+** reconnect; the capture's .meta keeps them (gap_frames) for every replay.
+** Ignored (gap_frames 0) when the last frame carried its source's time. */
+void skc_stream_gap(struct skc_stream *s, uint64_t frames);
 
 /* The calibrator was loaded from a checkpoint: the solve cadence, and the
 ** clock, continue after its last frame (a caller that re-reads the take's

@@ -37,13 +37,19 @@ start_rig() {
 
 # wait_for PID SECONDS: wait for PID (a child), killing it after SECONDS so
 # that a test can fail but never hang (a rig left waiting for a reader that
-# gave up); its exit status
+# gave up); its exit status. The watchdog takes its sleep with it when the
+# process ends first: none is left behind.
 wait_for() {
-    (sleep "$2" && kill "$1" 2>/dev/null) &
+    (
+        trap 'kill $! 2>/dev/null; exit 0' TERM
+        sleep "$2" &
+        wait $! && kill "$1" 2>/dev/null
+    ) &
     w=$!
     rc=0
     wait "$1" || rc=$?
     kill "$w" 2>/dev/null || true
+    wait "$w" 2>/dev/null || true
     return $rc
 }
 
