@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "skelcal/hinge.h"
+#include "skelcal/rot.h"
 
 /* Pair updates: straight into the double sums, or through the float blocks
 ** of skelcal/pair_block.h (SKC_PAIR_FLOAT_BLOCK, for an FPU without double),
@@ -446,6 +447,82 @@ void skc_calib_track_break(struct skc_calib *c)
 {
     for (int i = 0; i < c->n; i++)
         skc_pose_track_init(&c->sensor[i].track);
+    c->broken = 1;
+}
+
+/* After a break: which sensors of f are mirrored (*decided: those the fit
+** tells, skc_calib_track_break). A joint's centre seen from the child,
+** R_c c + s_c t_c, and from the parent, R_p l + s_p t_p, meet for the right
+** signs s; the other sign of t_c misses by about 2 |t_c|. */
+static uint64_t mirrored_by_joints(const struct skc_calib *c, const struct skc_frame *f,
+                                   uint64_t *decided)
+{
+    static const uint64_t one = 1;
+    const struct skc_calib *fit = c->joints_from ? c->joints_from : c;
+    *decided = 0;
+    if (!fit->solved || fit->n != c->n)
+        return 0;
+    const int *parent = fit->tree.parent;
+    double R[SKC_MAX_SENSORS][9], q[4];
+    int order[SKC_MAX_SENSORS], n = 0;
+    uint64_t in = 0;
+    for (int i = 0; i < c->n; i++)
+        if (f->present & one << i)
+            skc_sample_rotation(&f->sample[i], R[i], q);
+    for (int pass = 0; pass < c->n && n < c->n; pass++) /* parents first */
+        for (int i = 0; i < c->n; i++)
+            if (!(in & one << i) && (parent[i] < 0 || (in & one << parent[i]))) {
+                order[n++] = i;
+                in |= one << i;
+            }
+    uint64_t mirrored = 0;
+    for (int r = 0; r < c->n; r++) {
+        if (parent[r] >= 0 || !(f->present & one << r))
+            continue;
+        double cost[2];
+        uint64_t mir[2], dec[2], seen[2];
+        for (int side = 0; side < 2; side++) {
+            mir[side] = side ? one << r : 0;
+            dec[side] = one << r;
+            seen[side] = one << r; /* given a side, told or not */
+            cost[side] = 0.0;
+            for (int k = 0; k < n; k++) {
+                int i = order[k], p = parent[i];
+                const struct skc_joint *j = &fit->joint[i];
+                if (p < 0 || !(seen[side] & one << p) || !(f->present & one << i) ||
+                    j->type == SKC_JOINT_UNDETERMINED)
+                    continue;
+                double sp = (mir[side] >> p & 1u) ? -1.0 : 1.0, wp[3], wc[3];
+                skc_mat3_apply(R[p], j->l, wp);
+                skc_mat3_apply(R[i], j->c, wc);
+                double e_as = 0.0, e_mir = 0.0;
+                for (int a = 0; a < 3; a++) {
+                    double at_parent = wp[a] + sp * f->sample[p].t_m[a];
+                    double d1 = wc[a] + f->sample[i].t_m[a] - at_parent;
+                    double d2 = wc[a] - f->sample[i].t_m[a] - at_parent;
+                    e_as += d1 * d1;
+                    e_mir += d2 * d2;
+                }
+                e_as = sqrt(e_as);
+                e_mir = sqrt(e_mir);
+                /* the nearer side carries the tree on; told only when the
+                ** other misses clearly (near the transmitter both fit) */
+                seen[side] |= one << i;
+                if (e_mir < e_as)
+                    mir[side] |= one << i;
+                if (fabs(e_as - e_mir) >= SKC_HEMI_MIN_SEP_M)
+                    dec[side] |= one << i;
+                cost[side] += e_mir < e_as ? e_mir : e_as;
+            }
+        }
+        /* the root's side: the one its tree fits better, clearly */
+        if (seen[0] == one << r || fabs(cost[0] - cost[1]) < SKC_HEMI_MIN_SEP_M)
+            continue;
+        int side = cost[1] < cost[0];
+        *decided |= dec[side];
+        mirrored |= mir[side];
+    }
+    return mirrored;
 }
 
 skc_status skc_calib_add_frame(struct skc_calib *c, const struct skc_frame *f)
@@ -455,6 +532,11 @@ skc_status skc_calib_add_frame(struct skc_calib *c, const struct skc_frame *f)
         return SKC_ERR_ARG;
     uint64_t ok = 0;
     struct skc_pose_track before[SKC_MAX_SENSORS];
+    uint64_t decided = 0, by_joints = 0;
+    if (c->broken) {
+        by_joints = mirrored_by_joints(c, f, &decided);
+        c->broken = 0;
+    }
     for (int i = 0; i < c->n; i++) {
         if (!(f->present & one << i))
             continue;
@@ -465,7 +547,8 @@ skc_status skc_calib_add_frame(struct skc_calib *c, const struct skc_frame *f)
         before[i] = s->track;
         struct skc_sample first;
         const struct skc_sample *in = &f->sample[i];
-        int mirrored = !s->track.have && first_mirrored(c, f, i);
+        int mirrored = !s->track.have && ((decided >> i & 1u) ? (int)(by_joints >> i & 1u)
+                                                              : first_mirrored(c, f, i));
         if (mirrored) {
             first = *in;
             for (int a = 0; a < 3; a++)

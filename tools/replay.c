@@ -135,6 +135,7 @@ skc_status skc_replay(const char *path, const struct skc_capture_meta *meta, con
     ** runs exactly as in the first pass; slips are not looked for again */
     skc_calib_init(&pass, SKC_HIER_GIVEN);
     pass.slip.enabled = 0;
+    pass.joints_from = fit; /* hemispheres after a break: as the fit has them */
     for (int i = 0; i < fit->n; i++) {
         int idx;
         if (skc_calib_sensor(&pass, fit->sensor[i].name, &idx) != SKC_OK || idx != i) {
@@ -675,6 +676,7 @@ static int lb_pass(const char *path, const struct skc_capture_meta *meta, const 
     const struct skc_calib *fit = lb.fit;
     skc_calib_init(&pass, SKC_HIER_GIVEN);
     pass.slip.enabled = 0;
+    pass.joints_from = fit;
     for (int i = 0; i < fit->n; i++) {
         int idx;
         if (skc_calib_sensor(&pass, fit->sensor[i].name, &idx) != SKC_OK || idx != i) {

@@ -610,13 +610,15 @@ int main(int argc, char **argv)
         if (t_stream < 0 && unplugged_at >= 0 && !fast && !raw) {
             /* at the tracker's pace it sampled on in real time until the
             ** host started the stream again, its reconnect included: those
-            ** frames are lost too, as from a real tracker */
+            ** frames are lost too, as from a real tracker, and the next
+            ** comes when it is due */
             size_t lost = 0;
             double now = skc_cli_mono_s();
             while (next_frame < n_frames && unplugged_at + (double)next_frame / rate < now) {
                 next_frame++;
                 lost++;
             }
+            t_stream = unplugged_at; /* its frames come on its own clock */
             unplugged_at = -1.0;
             if (!quiet)
                 fprintf(stderr, "skelcal-rig: streaming again; %zu more frames lost while the "

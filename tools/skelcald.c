@@ -469,6 +469,7 @@ static void count_gap(double now)
     struct skc_line l;
     skc_line_begin(&l, wall_s(), "clock_gap");
     skc_line_int(&l, "frames", (long long)stream.gap_frames);
+    skc_line_int(&l, "frames_read", (long long)stream.frames);
     skc_line_str(&l, "gap_s", g);
     skc_line_str(&l, "take_s", at);
     emit(NULL, skc_line_end(&l));

@@ -58,6 +58,13 @@ struct skc_calib {
     double first_time_s;                /* time of the first frame accumulated */
     double last_time_s;                 /* time of the last frame added */
 
+    /* 1: the input broke off (skc_calib_track_break) and no frame came since */
+    int broken;
+    /* whose fitted joints judge the hemispheres after a break: NULL = this
+    ** calibrator's own, once solved; a second pass over a take sets the
+    ** first pass's fit (the same sensors in the same order) */
+    const struct skc_calib *joints_from;
+
     /* the last frame's accepted poses (per-frame residuals, slip tests) */
     uint64_t last_present;
     struct skc_pose last[SKC_MAX_SENSORS];
@@ -145,9 +152,13 @@ skc_status skc_calib_merge(struct skc_calib *dst, struct skc_calib *src, int *ba
 int skc_calib_watched(const struct skc_calib *c, int child);
 
 /* The input broke off and resumed (a tracker reconnected): what each sensor
-** did meanwhile is unknown, so its next sample starts its track afresh, its
-** hemisphere judged against the rest of the suit as a first sample's, not
-** from a course the gap has cut. */
+** did meanwhile is unknown, so its next sample starts its track afresh, not
+** from a course the gap has cut. Its hemisphere, t or -t, in the first frame
+** after: once there is a fit (joints_from), the side that holds the fitted
+** joints together, from each root of the tree down (the root's side the one
+** its tree fits better); a sensor the joints cannot tell (no determined
+** joint to a sensor in the frame, both sides within SKC_HEMI_MIN_SEP_M of
+** fitting) is judged against the rest of the suit as a first sample is. */
 void skc_calib_track_break(struct skc_calib *c);
 
 /* Solve: every accumulated pair (INFER: weights, MST, orientation), then each

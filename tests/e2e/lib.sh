@@ -4,8 +4,10 @@
 BIN=${BIN:-bin}
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/skelcal-e2e.XXXXXX")
 pids=""
+# cleanup: the test's background processes ended (and waited for, so that
+# none still writes into $tmp), then $tmp removed
 cleanup() {
-    for p in $pids; do kill "$p" 2>/dev/null || true; done
+    for p in $pids; do kill "$p" 2>/dev/null && wait "$p" 2>/dev/null; done
     rm -rf "$tmp"
 }
 trap cleanup EXIT INT TERM

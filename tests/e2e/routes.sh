@@ -274,10 +274,10 @@ same_offline() {
     "$BIN/skelcal-solve" --quiet --root "$2" --report "$tmp/$1.off.json" \
         --bvh "$tmp/$1.off.bvh" --residuals "$tmp/$1.off.res" "$tmp/$1.cap" ||
         fail "$1: skelcal-solve on the capture"
-    sed -n '/^  "frames"/,$p' "$tmp/$1.json" >"$tmp/a.part"
-    sed -n '/^  "frames"/,$p' "$tmp/$1.off.json" >"$tmp/b.part"
-    cmp -s "$tmp/a.part" "$tmp/b.part" ||
-        { diff "$tmp/a.part" "$tmp/b.part" | head -20; fail "$1: the capture offline reports otherwise"; }
+    sed -n '/^  "frames"/,$p' "$tmp/$1.json" >"$tmp/$1.a.part"
+    sed -n '/^  "frames"/,$p' "$tmp/$1.off.json" >"$tmp/$1.b.part"
+    cmp -s "$tmp/$1.a.part" "$tmp/$1.b.part" ||
+        { diff "$tmp/$1.a.part" "$tmp/$1.b.part" | head -20; fail "$1: the capture offline reports otherwise"; }
     cmp -s "$tmp/$1.bvh" "$tmp/$1.off.bvh" || fail "$1: the capture offline: another BVH"
     cmp -s "$tmp/$1.res" "$tmp/$1.off.res" || fail "$1: the capture offline: other residuals"
 }
@@ -285,38 +285,94 @@ rate72=$(sed -n 's/^rate_hz=//p' "$tmp/fob72.cap.meta")
 ft=$(awk -v r="$rate72" 'BEGIN { printf "%.8f", 1 / r }')
 grep -q "^Frame Time: $ft$" "$tmp/fob72.bvh" || fail "fob72: BVH Frame Time is not 1 / $rate72"
 
-# a hang-up at 30 s of take, 2 s away, reconnected: the clock runs on, the
-# capture marks the restart, the outputs = the capture offline; the slip is
-# the CSV's, later by the frames the hang-up lost at most
+# hangup_route NAME TRACKER ROOT SENSORS DAEMON_ARGS RIG_ARGS...: a take
+# through the rig with a hang-up in it, the daemon reconnecting, stopped once
+# the rig is done (outputs $tmp/NAME.json, .cap, .bvh, .res, .log); it
+# reconnected, and its outputs = its capture offline
+hangup_route() {
+    name=$1 tracker=$2 root=$3 sens=$4 dargs=$5
+    shift 5
+    rm -f "$tmp/$name.tty"
+    start_rig "$tmp/$name.tty" --tracker "$tracker" "$@"
+    # shellcheck disable=SC2086
+    "$BIN/skelcald" --port "$tmp/$name.tty" --tracker "$tracker" --sensors "$sens" \
+        --root "$root" --retries 5 $dargs --report "$tmp/$name.json" --capture "$tmp/$name.cap" \
+        --bvh "$tmp/$name.bvh" --residuals "$tmp/$name.res" --status "$tmp/$name.log" &
+    d_pid=$!
+    pids="$pids $d_pid"
+    wait "$rig_pid" || fail "$name: the rig"
+    sleep 0.5
+    kill -TERM "$d_pid"
+    wait "$d_pid" || fail "$name: skelcald exit $?"
+    grep -q 'event=device_back .*take_s=.*gap_s=' "$tmp/$name.log" ||
+        fail "$name: no device_back with the gap"
+    grep -q '^restarts=[0-9]' "$tmp/$name.cap.meta" || fail "$name: no restart marked in the .meta"
+    same_offline "$name" "$root"
+}
+
+# unplugged at the tracker's pace: a Flock and a Fastrak (the arm's chain)
+# unplugged 2 s at 30 s of the real-time take, the tracker sampling on until
+# the daemon has the stream again (~4-5 s). Neither has a counter: the daemon
+# counts the gap's frames from the wall clock once, and the capture keeps the
+# count, so the take's clock after the gap is the CSV's. In the background
+# beside the rest (60 s each); checked at the end.
+"$BIN/skelcal-solve" --quiet --root chest --bvh "$tmp/csv4.bvh" "$tmp/take4.csv" >/dev/null ||
+    fail "skelcal-solve on the 4-sensor CSV: BVH"
+unplug_bg() {
+    (
+        pids=""
+        # its rig and daemon end with it (the test's cleanup ends it)
+        trap 'for p in $pids; do kill "$p" 2>/dev/null && wait "$p" 2>/dev/null; done' EXIT
+        trap 'exit 1' INT TERM
+        hangup_route "$@" >"$tmp/$1.out" 2>&1
+    ) &
+}
+unplug_bg ufob fob chest "$sensors4" "" --scale 72 --faults unplug=2@30 "$tmp/take4.csv"
+ufob_pid=$!
+unplug_bg ufastrak fastrak chest "$sensors4" "--rate 100" --rate 100 --faults unplug=2@30 \
+    "$tmp/take4.csv"
+ufastrak_pid=$!
+pids="$pids $ufob_pid $ufastrak_pid"
+
+# a hang-up at 30 s of take, 2 s away, reconnected, as fast as the daemon
+# reads (--fast): the clock runs on, by the gap's frames the wall clock
+# measured; the capture marks the restart and keeps the count; the outputs =
+# the capture offline; the slip is the CSV's, later by the frames the clock
+# counted and earlier by those the hang-up lost (the rig's queue)
 daemon_opts="--sensors $sensors --root pelvis --retries 5"
-rm -f "$tmp/tty"
-start_rig "$tmp/tty" --tracker fob --scale 72 --fast --faults hangup=2@30 "$tmp/take.csv"
-# shellcheck disable=SC2086
-"$BIN/skelcald" --port "$tmp/tty" --tracker fob $daemon_opts --report "$tmp/hangup.json" \
-    --capture "$tmp/hangup.cap" --bvh "$tmp/hangup.bvh" --residuals "$tmp/hangup.res" \
-    --status "$tmp/hangup.log" &
-d_pid=$!
-pids="$pids $d_pid"
-wait "$rig_pid" || fail "hang-up: the rig"
-sleep 0.5
-kill -TERM "$d_pid"
-wait "$d_pid" || fail "hang-up: skelcald exit $?"
-grep -q 'event=device_back .*take_s=.*gap_s=' "$tmp/hangup.log" || fail "hang-up: no device_back with the gap"
-grep -q '^restarts=[0-9]' "$tmp/hangup.cap.meta" || fail "hang-up: no restart marked in the .meta"
-same_offline hangup pelvis
+hangup_route hangup fob pelvis "$sensors" "" --scale 72 --fast --faults hangup=2@30 "$tmp/take.csv"
 grep -q "^Frame Time: $ft$" "$tmp/hangup.bvh" || fail "hang-up: BVH Frame Time is not 1 / $rate72"
+# (the first restart: the second is the rig's end)
+counted=$(sed -n 's/^gap_frames=//p' "$tmp/hangup.cap.meta" | cut -d, -f1)
+[ "$counted" = "$(field clock_gap frames "$tmp/hangup.log")" ] && [ "$counted" -gt 0 ] ||
+    fail "hang-up: the .meta's gap_frames $counted, the clock_gap line's $(field clock_gap frames "$tmp/hangup.log")"
 frames=$(sed -n 's/^  "frames": \([0-9]*\),.*/\1/p' "$tmp/hangup.json")
 got=$(slip_of "$tmp/hangup.json")
 want=$(slip_of "$tmp/fob72.json")
 [ "${got%% *}" = "${want%% *}" ] || fail "hang-up: slip of '$got', without it '$want'"
-# the frames the hang-up lost (all at 30 s, before the slip) are take time
-# the clock cannot see: the slip comes that much earlier, to 0.1 s (the
-# onset is estimated from a fit that lacks those frames)
+# the frames the hang-up lost (all at 30 s, before the slip) and those the
+# clock counted: to 0.1 s (the onset is estimated from a fit that lacks the
+# lost frames)
 lost=$((6000 - frames))
-awk -v a="${want#* }" -v b="${got#* }" -v n=$lost -v r="$rate72" \
-    'BEGIN { d = a - n / r - b; exit !(d < 0.1 && d > -0.1) }' ||
-    fail "hang-up: slip at ${got#* } s, ${want#* } s without it, $lost frames lost"
-ok "hang-up: daemon = capture offline; slip ${got#* } s ($lost frames lost at 30 s)"
+awk -v a="${want#* }" -v b="${got#* }" -v n=$lost -v c="$counted" -v r="$rate72" \
+    'BEGIN { d = a + (c - n) / r - b; exit !(d < 0.1 && d > -0.1) }' ||
+    fail "hang-up: slip at ${got#* } s, ${want#* } s without it, $lost frames lost, $counted counted"
+ok "hang-up: daemon = capture offline; slip ${got#* } s ($lost frames lost at 30 s, $counted counted)"
+
+# a Flock (the arm's chain) unplugged 3 s at 45 s, after the slip, at
+# --fast: the sensors' tracks start afresh after the gap, the hand's
+# hemisphere told by the fitted joints (the wrong side misses its joint by
+# ~2|t|, half a metre here; the suit alone took its mirror image, a 68 cm
+# "slip" at the gap): the slips are the CSV's, none at the gap
+hangup_route unp45 fob chest "$sensors4" "" --scale 72 --fast --faults unplug=3@45 "$tmp/take4.csv"
+got=$(slip_of "$tmp/unp45.json")
+for s in $(echo "$got" | cut -d' ' -f1); do
+    echo "$ref4" | grep -q "^$s " || fail "unplugged at 45 s: a slip of $s ($got), none in the CSV ($ref4)"
+done
+first=$(echo "$got" | head -n 1)
+[ "${first%% *}" = l_upperarm ] && within "${first#* }" "$(echo "$ref4" | sed -n 's/^l_upperarm //p')" 0.0101 ||
+    fail "unplugged at 45 s: slips '$got', the CSV's '$ref4'"
+ok "unplugged at 45 s: daemon = capture offline; slips $(echo "$got" | tr '\n' ' ')(CSV $(echo "$ref4" | tr '\n' ' '))"
 
 # a Liberty hung up for 2 s at 30 s of a 240 Hz take (the arm's chain): the
 # tracker samples on while nobody reads, and its timestamp is the take's
@@ -329,19 +385,8 @@ ok "hang-up: daemon = capture offline; slip ${got#* } s ($lost frames lost at 30
 grep -E '^(#|time,)|,(chest|l_upperarm|l_forearm|l_hand),' "$tmp/lib.csv" >"$tmp/lib4.csv"
 "$BIN/skelcal-solve" --quiet --root chest --report "$tmp/lib4.json" --bvh "$tmp/lib4.bvh" \
     --residuals "$tmp/lib4.res" "$tmp/lib4.csv" || fail "skelcal-solve on the 240 Hz CSV"
-rm -f "$tmp/tty"
-start_rig "$tmp/tty" --tracker liberty --fast --faults unplug=2@30 "$tmp/lib4.csv"
-"$BIN/skelcald" --port "$tmp/tty" --tracker liberty --sensors "$sensors4" --root chest \
-    --retries 5 --report "$tmp/libhup.json" --capture "$tmp/libhup.cap" --bvh "$tmp/libhup.bvh" \
-    --residuals "$tmp/libhup.res" --status "$tmp/libhup.log" &
-d_pid=$!
-pids="$pids $d_pid"
-wait "$rig_pid" || fail "Liberty hang-up: the rig"
-sleep 0.5
-kill -TERM "$d_pid"
-wait "$d_pid" || fail "Liberty hang-up: skelcald exit $?"
-grep -q 'event=device_back ' "$tmp/libhup.log" || fail "Liberty hang-up: no device_back"
-same_offline libhup chest
+hangup_route libhup liberty chest "$sensors4" "" --fast --faults unplug=2@30 "$tmp/lib4.csv"
+grep -q '^gap_frames=0\(,0\)*$' "$tmp/libhup.cap.meta" || fail "Liberty hang-up: a gap counted (its time stamps carry it)"
 # the clock at the gap: the last frame read before it (the rig's queue of
 # up to 2 s was lost with the line)
 back=$(field device_back take_s "$tmp/libhup.log")
@@ -430,6 +475,52 @@ got=$(slip_of "$tmp/resume.json")
 [ "${got%% *}" = "${want%% *}" ] || fail "resume: slip of '$got', without it '$want'"
 within "${got#* }" "${want#* }" 0.0101 || fail "resume: slip at ${got#* } s, ${want#* } s without it"
 ok "kill -9 and resume: daemon = capture offline; slip ${got#* } s"
+
+# bvh_match A J B K: the frame of BVH B (from 0) nearest, over every channel,
+# to frame J of BVH A, searched within 100 frames of K
+bvh_match() {
+    awk -v j="$2" -v k="$4" 'FNR == 1 { file++; m = 0; n = 0 }
+        /^MOTION/ { m = 1; next }
+        m && /^Frame/ { next }
+        m && file == 1 { if (n++ == j) a = $0; next }
+        m && file == 2 { i = n++; if (i < k - 100 || i > k + 100) next
+            split(a, x, " "); c = split($0, y, " "); d = 0
+            for (e = 1; e <= c; e++) d += (x[e] - y[e]) ^ 2
+            if (best == "" || d < best) { best = d; at = i } }
+        END { print at }' "$1" "$3"
+}
+
+# the unplugged routes (started above): daemon = capture offline; the count
+# in the .meta is the clock_gap line's; the BVH Frame Time the rate's; the
+# slip the CSV's within one frame; the first frame after the gap at the take
+# time of the CSV frame its BVH channels are, within one frame: the count
+# comes from the arrival of the last frame before the gap and of the first
+# after, each late by the daemon's read latency (milliseconds), so it is
+# exact unless the two latencies differ by half a frame (5 ms), as they can
+# on a loaded machine; the residual log's rows go on at that time
+for u in ufob ufastrak; do
+    eval "wait \$${u}_pid" || { cat "$tmp/$u.out" >&2; fail "$u: the unplugged route"; }
+    counted=$(sed -n 's/^gap_frames=//p' "$tmp/$u.cap.meta" | cut -d, -f1)
+    [ "$counted" = "$(field clock_gap frames "$tmp/$u.log")" ] && [ "$counted" -gt 100 ] ||
+        fail "$u: the .meta's gap_frames '$counted', the clock_gap line's $(field clock_gap frames "$tmp/$u.log")"
+    r=$(sed -n 's/^rate_hz=//p' "$tmp/$u.cap.meta")
+    uft=$(awk -v r="$r" 'BEGIN { printf "%.8f", 1 / r }')
+    grep -q "^Frame Time: $uft$" "$tmp/$u.bvh" || fail "$u: BVH Frame Time is not 1 / $r"
+    got=$(slip_of "$tmp/$u.json")
+    [ "$(echo "$got" | wc -l)" = "$(echo "$ref4" | wc -l)" ] && [ "${got%% *}" = "${ref4%% *}" ] ||
+        fail "$u: slips '$got', CSV '$ref4'"
+    within "${got#* }" "${ref4#* }" 0.0101 || fail "$u: slip at ${got#* } s, CSV ${ref4#* } s"
+    n=$(field clock_gap frames_read "$tmp/$u.log")
+    at=$(field clock_gap take_s "$tmp/$u.log")
+    k=$(awk -v t="$at" -v r="$r" 'BEGIN { printf "%d", t * r + 0.5 }')
+    truth=$(bvh_match "$tmp/$u.bvh" "$n" "$tmp/csv4.bvh" "$k")
+    [ -n "$truth" ] && [ $((truth - k)) -le 1 ] && [ $((k - truth)) -le 1 ] ||
+        fail "$u: the first frame after the gap at frame $k of the take, its channels the CSV's frame $truth"
+    first=$(awk -F, -v t="$at" 'NR > 1 && $1 >= t - 1e-7 && (f == "" || $1 < f) { f = $1 } END { print f }' \
+        "$tmp/$u.res")
+    within "$first" "$at" 1e-6 || fail "$u: the residual log's first row after the gap at $first s, the clock $at s"
+    ok "$u: unplugged at the tracker's pace: daemon = capture offline; $counted frames counted; the first after the gap at frame $k, the CSV's $truth; slip ${got#* } s (CSV ${ref4#* }); Frame Time $uft"
+done
 
 # real rate: the whole take at the tracker's pace (started at the top) gave
 # the fob72 route's bytes and so its numbers; no slip but the CSV's

@@ -35,10 +35,13 @@ static void test_round_trip(void **state)
     m.restart[1] = 4096; /* a hang-up right after a resume */
     m.restart[2] = 12345678901234ull;
     m.n_restarts = 3;
+    m.gap_frames[1] = 412; /* frames counted across the hang-up, not ascending */
+    m.gap_frames[2] = 7;
     char buf[4096];
     size_t n = write_meta(&m, buf, sizeof buf);
     assert_non_null(strstr(buf, "\nfob_addresses=2,3,30\n"));
     assert_non_null(strstr(buf, "\nrestarts=4096,4096,12345678901234\n"));
+    assert_non_null(strstr(buf, "\ngap_frames=0,412,7\n"));
     assert_int_equal(skc_capture_meta_parse(buf, n, &r), SKC_OK);
     assert_memory_equal(&r, &m, sizeof m);
     /* no addresses: no line, and none read */
@@ -58,6 +61,9 @@ static void test_bad_lines_refused(void **state)
         "tracker=fob\nfob_addresses=2;3\n",   "tracker=fob\nfob_addresses=256\n",
         "tracker=fob\nscale_in=-1\n",       "tracker=fob\nrestarts=5,3\n",
         "tracker=fob\nrestarts=5,\n",       "tracker=fob\nrestarts=x\n",         "tracker=fob\nno equals sign\n",
+        "tracker=fob\nrestarts=5,9\ngap_frames=3\n", /* one count per restart */
+        "tracker=fob\ngap_frames=3\n",      "tracker=fob\nrestarts=5\ngap_frames=3,\n",
+        "tracker=fob\nrestarts=5\ngap_frames=-3\n",
         "sensors=a,b\n",                      /* no tracker */
     };
     for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
@@ -71,6 +77,15 @@ static void test_bad_lines_refused(void **state)
         snprintf(many + strlen(many), sizeof many - strlen(many), ",%d", i);
     struct skc_capture_meta m;
     assert_int_equal(skc_capture_meta_parse(many, strlen(many), &m), SKC_ERR_PROTO);
+    /* a capture written before gap_frames: 0 at each restart */
+    static const char old_meta[] = "tracker=fob\nrestarts=5,9\n";
+    assert_int_equal(skc_capture_meta_parse(old_meta, strlen(old_meta), &m), SKC_OK);
+    assert_int_equal(m.n_restarts, 2);
+    assert_true(m.gap_frames[0] == 0 && m.gap_frames[1] == 0);
+    /* the counts whichever line comes first */
+    static const char gaps_first[] = "tracker=fob\ngap_frames=0,300\nrestarts=5,9\n";
+    assert_int_equal(skc_capture_meta_parse(gaps_first, strlen(gaps_first), &m), SKC_OK);
+    assert_true(m.gap_frames[0] == 0 && m.gap_frames[1] == 300);
     /* CR LF and unknown keys are fine */
     static const char ok[] = "# a comment\r\ntracker=liberty\r\nnewer_key=x\r\nrate_hz=240\r\n";
     assert_int_equal(skc_capture_meta_parse(ok, sizeof ok - 1, &m), SKC_OK);

@@ -311,12 +311,134 @@ static void test_liberty_clock_across_reconnect(void **state)
     assert_null(strstr(sent, "Q0"));
 }
 
+
+/* A Flock or a Fastrak has no counter: the frames it sent while nobody read
+** are counted into the clock (skc_stream_gap, the daemon's measure of the
+** gap): the frames after a gap of 100 lost are at their own k / rate, the
+** solves where the interval is crossed on that clock; a stamped source's
+** times carry the gap themselves, a count given for one is ignored. */
+static void test_gap_frames_on_the_clock(void **state)
+{
+    (void)state;
+    size_t len = encode_take();
+    start();
+    skc_stream_feed(&st, bytes, frame_end[299], NAN);
+    assert_int_equal(skc_stream_restart(&st, NAN), SKC_OK);
+    skc_stream_gap(&st, 100);
+    assert_int_equal(st.gap_frames, 100);
+    skc_stream_feed(&st, bytes + frame_end[399], len - frame_end[399], NAN);
+    skc_stream_finish(&st, NAN);
+    assert_int_equal(nt, N - 100);
+    for (int k = 0; k < 300; k++)
+        assert_true(times[k] == (double)k / RATE);
+    for (int k = 400; k < N; k++)
+        assert_true(times[k - 100] == (double)k / RATE);
+    /* the solves: at the first frame read at or past each multiple */
+    int want = 0;
+    for (int k = 0, j = 1; k < N; k++) {
+        if (k >= 300 && k < 400)
+            continue;
+        if ((double)k / RATE >= j * EVERY - 1e-9) {
+            assert_true(want < ns);
+            assert_int_equal(solved_at[want], k < 300 ? k : k - 100);
+            want++;
+            while ((double)k / RATE >= j * EVERY - 1e-9)
+                j++;
+        }
+    }
+    assert_int_equal(ns, want);
+
+    /* a Liberty: its time stamps say where it is; the count is not added */
+    static const char *const names[SENSORS] = {"a", "b"};
+    static uint8_t lb[700 * SENSORS * 64];
+    struct skc_driver_opts o = {.n_sensors = SENSORS};
+    struct skc_device d;
+    assert_int_equal(skc_device_init(&d, "liberty", &o), SKC_OK);
+    skc_calib_init(&cal, SKC_HIER_INFER);
+    assert_int_equal(skc_stream_init(&st, &cal, "liberty", &o, names, SENSORS, 0), SKC_OK);
+    st.on_frame = on_frame;
+    nt = ns = 0;
+    len = encode_liberty(&d, 0, 100, lb, sizeof lb);
+    skc_stream_feed(&st, lb, len, NAN);
+    assert_int_equal(skc_stream_restart(&st, NAN), SKC_OK);
+    skc_stream_gap(&st, 55);
+    assert_int_equal(st.gap_frames, 0);
+    len = encode_liberty(&d, 150, 160, lb, sizeof lb);
+    skc_stream_feed(&st, lb, len, NAN);
+    skc_stream_finish(&st, NAN);
+    assert_int_equal(nt, 110);
+    assert_true(fabs(times[100] - round(150 / 240.0 * 1000.0) / 1000.0) < 1e-12);
+}
+
+/* Across a reconnect nothing says what a sensor did: one that went behind
+** the transmitter meanwhile is reported mirrored, -t, and its track from
+** before (on the near side, moving slowly) would take that for where it is
+** (a gap lets no new flip start). The track starts afresh after the
+** reconnect, and the rest of the suit says which of t and -t it is, as
+** the track itself does when the flip comes within one stream. */
+enum { HS = 4 };
+static void test_reconnect_judges_hemispheres_again(void **state)
+{
+    (void)state;
+    static const char *const names[HS] = {"a", "b", "c", "d"};
+    static uint8_t hb[400 * HS * 16];
+    struct skc_driver_opts o = {.n_sensors = HS, .scale_in = 72};
+    struct skc_device d;
+    for (int brk = 0; brk < 2; brk++) {
+        assert_int_equal(skc_device_init(&d, "fob", &o), SKC_OK);
+        size_t len = 0, cut = 0;
+        for (int k = 0; k < 400; k++) {
+            if (k == 200)
+                cut = len;
+            for (int i = 0; i < HS; i++) {
+                struct skc_sample smp;
+                memset(&smp, 0, sizeof smp);
+                smp.sensor = (unsigned)i;
+                smp.time_s = (double)NAN;
+                smp.form = SKC_ROT_QUAT;
+                smp.q[0] = 1.0;
+                double w = 0.01 * sin(k / 20.0);
+                double t[3] = {0.3 + w, 0.3 + 0.05 * i, 0.0};
+                if (i == HS - 1) { /* d: near side before, behind after */
+                    t[0] = k < 200 ? 0.1 + w : -0.1 + w;
+                    t[1] = 0.4;
+                }
+                if (t[0] < 0.0) /* the front hemisphere's report */
+                    for (int a = 0; a < 3; a++)
+                        t[a] = -t[a];
+                memcpy(smp.t_m, t, sizeof t);
+                size_t n = skc_device_encode(&d, &smp, hb + len, sizeof hb - len);
+                assert_true(n > 0);
+                len += n;
+            }
+        }
+        skc_calib_init(&cal, SKC_HIER_INFER);
+        assert_int_equal(skc_stream_init(&st, &cal, "fob", &o, names, HS, 100.0), SKC_OK);
+        skc_stream_feed(&st, hb, cut, NAN);
+        assert_true(cal.last[HS - 1].t[0] > 0.05);
+        if (brk) {
+            assert_int_equal(skc_stream_restart(&st, NAN), SKC_OK);
+            skc_stream_gap(&st, 100); /* a second away */
+        }
+        skc_stream_feed(&st, hb + cut, len - cut, NAN);
+        skc_stream_finish(&st, NAN);
+        double x = cal.last[HS - 1].t[0], y = cal.last[HS - 1].t[1];
+        print_message("%s: d at x %.3f, y %.3f (the truth -0.1 .. -0.09, 0.4)\n",
+                      brk ? "reconnected" : "one stream", x, y);
+        /* in one stream the flip is a jump of 2|t| the track follows */
+        assert_true(x < -0.08 && x > -0.12 && fabs(y - 0.4) < 1e-3);
+        assert_int_equal(cal.sensor[HS - 1].corrected, 200);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_liberty_clock_across_reconnect),
         cmocka_unit_test(test_clock_and_cadence_by_every_route),
         cmocka_unit_test(test_hang_up_at_every_byte),
+        cmocka_unit_test(test_gap_frames_on_the_clock),
+        cmocka_unit_test(test_reconnect_judges_hemispheres_again),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
