@@ -425,9 +425,68 @@ static void test_reconnect_judges_hemispheres_again(void **state)
         double x = cal.last[HS - 1].t[0], y = cal.last[HS - 1].t[1];
         print_message("%s: d at x %.3f, y %.3f (the truth -0.1 .. -0.09, 0.4)\n",
                       brk ? "reconnected" : "one stream", x, y);
-        /* in one stream the flip is a jump of 2|t| the track follows */
+        /* in one stream the flip is a jump of 2|t| the track follows (its
+        ** first samples held back as a jump); across the reconnect every
+        ** sample after is unflipped */
         assert_true(x < -0.08 && x > -0.12 && fabs(y - 0.4) < 1e-3);
-        assert_int_equal(cal.sensor[HS - 1].corrected, 200);
+        if (brk)
+            assert_int_equal(cal.sensor[HS - 1].corrected, 200);
+    }
+}
+
+/* Where the suit cannot tell (two sensors: no median to take), the fitted
+** joint does: after a break a sensor reported mirrored misses its joint with
+** the parent by about 2 |t| as measured, not at all as its mirror image. */
+static void test_reconnect_side_from_the_joints(void **state)
+{
+    (void)state;
+    static const double ta[3] = {0.5, 0.0, 0.0}, tb[3] = {-0.2, 0.3, 0.1}; /* b behind */
+    static const double J[3] = {0.1, 0.2, 0.05}; /* the joint's centre, world */
+    for (int fitted = 0; fitted < 2; fitted++) {
+        skc_calib_init(&cal, SKC_HIER_INFER);
+        cal.slip.enabled = 0;
+        int a, b;
+        assert_int_equal(skc_calib_sensor(&cal, "a", &a), SKC_OK);
+        assert_int_equal(skc_calib_sensor(&cal, "b", &b), SKC_OK);
+        struct skc_frame f;
+        memset(&f, 0, sizeof f);
+        f.present = 3;
+        for (int i = 0; i < 2; i++) {
+            f.sample[i].sensor = (unsigned)i;
+            f.sample[i].form = SKC_ROT_QUAT;
+            f.sample[i].q[0] = 1.0; /* both sensors' frames the world's */
+            f.sample[i].time_s = (double)NAN;
+        }
+        for (int k = 0; k < 3; k++) {
+            f.sample[a].t_m[k] = ta[k];
+            f.sample[b].t_m[k] = -tb[k]; /* the front hemisphere's report */
+        }
+        f.time_s = 0.0;
+        if (fitted) { /* a fit, as skc_calib_solve leaves one */
+            cal.solved = 1;
+            cal.tree.n = 2;
+            cal.tree.parent[a] = -1;
+            cal.tree.parent[b] = a;
+            cal.joint[b].type = SKC_JOINT_BALL;
+            for (int k = 0; k < 3; k++) {
+                cal.joint[b].l[k] = J[k] - ta[k];
+                cal.joint[b].c[k] = J[k] - tb[k];
+            }
+        }
+        skc_calib_track_break(&cal);
+        assert_int_equal(skc_calib_add_frame(&cal, &f), SKC_OK);
+        assert_true(cal.last_present == 3);
+        double d = 0.0;
+        for (int k = 0; k < 3; k++)
+            d += (cal.last[b].t[k] - tb[k]) * (cal.last[b].t[k] - tb[k]);
+        print_message("%s: b %.3f m from where it is\n", fitted ? "the joint" : "no fit", sqrt(d));
+        if (fitted) {
+            assert_true(sqrt(d) < 1e-12);
+            assert_int_equal(cal.sensor[b].corrected, 1);
+            assert_true(cal.last[a].t[0] == ta[0]); /* the root on its side */
+        } else {
+            assert_int_equal(cal.sensor[b].corrected, 0); /* as reported */
+        }
     }
 }
 
@@ -439,6 +498,7 @@ int main(void)
         cmocka_unit_test(test_hang_up_at_every_byte),
         cmocka_unit_test(test_gap_frames_on_the_clock),
         cmocka_unit_test(test_reconnect_judges_hemispheres_again),
+        cmocka_unit_test(test_reconnect_side_from_the_joints),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
