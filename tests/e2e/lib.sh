@@ -7,7 +7,7 @@ pids=""
 # cleanup: the test's background processes ended (and waited for, so that
 # none still writes into $tmp), then $tmp removed
 cleanup() {
-    for p in $pids; do kill "$p" 2>/dev/null && wait "$p" 2>/dev/null; done
+    for p in $pids; do { kill "$p" 2>/dev/null && wait "$p" 2>/dev/null; } || true; done
     rm -rf "$tmp"
 }
 trap cleanup EXIT INT TERM

@@ -322,7 +322,7 @@ unplug_bg() {
     (
         pids=""
         # its rig and daemon end with it (the test's cleanup ends it)
-        trap 'for p in $pids; do kill "$p" 2>/dev/null && wait "$p" 2>/dev/null; done' EXIT
+        trap 'for p in $pids; do { kill "$p" 2>/dev/null && wait "$p" 2>/dev/null; } || true; done' EXIT
         trap 'exit 1' INT TERM
         hangup_route "$@" >"$tmp/$1.out" 2>&1
     ) &
