@@ -21,7 +21,10 @@ skc_status skc_capture_meta_write(FILE *f, const struct skc_capture_meta *m)
     for (int i = 0; i < m->n_restarts && i < SKC_CAPTURE_RESTARTS; i++)
         fprintf(f, "%s%llu%s", i ? "," : "restarts=", (unsigned long long)m->restart[i],
                 i + 1 < m->n_restarts ? "" : "\n");
+    int counted = 0; /* the line only where a gap was counted: none reads as 0s */
     for (int i = 0; i < m->n_restarts && i < SKC_CAPTURE_RESTARTS; i++)
+        counted |= m->gap_frames[i] != 0;
+    for (int i = 0; counted && i < m->n_restarts && i < SKC_CAPTURE_RESTARTS; i++)
         fprintf(f, "%s%llu%s", i ? "," : "gap_frames=", (unsigned long long)m->gap_frames[i],
                 i + 1 < m->n_restarts ? "" : "\n");
     return ferror(f) ? SKC_ERR_IO : SKC_OK;

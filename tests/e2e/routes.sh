@@ -386,7 +386,7 @@ grep -E '^(#|time,)|,(chest|l_upperarm|l_forearm|l_hand),' "$tmp/lib.csv" >"$tmp
 "$BIN/skelcal-solve" --quiet --root chest --report "$tmp/lib4.json" --bvh "$tmp/lib4.bvh" \
     --residuals "$tmp/lib4.res" "$tmp/lib4.csv" || fail "skelcal-solve on the 240 Hz CSV"
 hangup_route libhup liberty chest "$sensors4" "" --fast --faults unplug=2@30 "$tmp/lib4.csv"
-grep -q '^gap_frames=0\(,0\)*$' "$tmp/libhup.cap.meta" || fail "Liberty hang-up: a gap counted (its time stamps carry it)"
+grep -q '^gap_frames=' "$tmp/libhup.cap.meta" && fail "Liberty hang-up: a gap counted (its time stamps carry it)"
 # the clock at the gap: the last frame read before it (the rig's queue of
 # up to 2 s was lost with the line)
 back=$(field device_back take_s "$tmp/libhup.log")

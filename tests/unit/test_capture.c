@@ -44,10 +44,12 @@ static void test_round_trip(void **state)
     assert_non_null(strstr(buf, "\ngap_frames=0,412,7\n"));
     assert_int_equal(skc_capture_meta_parse(buf, n, &r), SKC_OK);
     assert_memory_equal(&r, &m, sizeof m);
-    /* no addresses: no line, and none read */
+    /* no addresses: no line, and none read; no gap counted: no line */
     memset(m.fob_address, 0, sizeof m.fob_address);
+    memset(m.gap_frames, 0, sizeof m.gap_frames);
     n = write_meta(&m, buf, sizeof buf);
     assert_null(strstr(buf, "fob_addresses"));
+    assert_null(strstr(buf, "gap_frames"));
     assert_int_equal(skc_capture_meta_parse(buf, n, &r), SKC_OK);
     assert_memory_equal(&r, &m, sizeof m);
 }
