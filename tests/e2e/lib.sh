@@ -4,8 +4,10 @@
 BIN=${BIN:-bin}
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/skelcal-e2e.XXXXXX")
 pids=""
+# cleanup: the test's background processes ended (and waited for, so that
+# none still writes into $tmp), then $tmp removed
 cleanup() {
-    for p in $pids; do kill "$p" 2>/dev/null || true; done
+    for p in $pids; do { kill "$p" 2>/dev/null && wait "$p" 2>/dev/null; } || true; done
     rm -rf "$tmp"
 }
 trap cleanup EXIT INT TERM
@@ -37,13 +39,19 @@ start_rig() {
 
 # wait_for PID SECONDS: wait for PID (a child), killing it after SECONDS so
 # that a test can fail but never hang (a rig left waiting for a reader that
-# gave up); its exit status
+# gave up); its exit status. The watchdog takes its sleep with it when the
+# process ends first: none is left behind.
 wait_for() {
-    (sleep "$2" && kill "$1" 2>/dev/null) &
+    (
+        trap 'kill $! 2>/dev/null; exit 0' TERM
+        sleep "$2" &
+        wait $! && kill "$1" 2>/dev/null
+    ) &
     w=$!
     rc=0
     wait "$1" || rc=$?
     kill "$w" 2>/dev/null || true
+    wait "$w" 2>/dev/null || true
     return $rc
 }
 
