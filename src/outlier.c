@@ -156,20 +156,20 @@ uint64_t skc_outlier_frame(struct skc_outlier *o, int n, const int *parent,
 uint64_t skc_outlier_judged(int n, const int *parent, uint64_t settled, uint64_t ok)
 {
     static const uint64_t one = 1;
-    uint64_t out = 0;
-    for (int s = 0; s < n; s++) {
-        int mine = 0, all = 1;
-        for (int k = 0; k < n; k++) {
-            int p = parent[k];
-            if (p < 0 || (k != s && p != s) || !(ok & one << k) || !(ok & one << p))
-                continue;
-            mine = 1;
-            all &= (settled & one << k) != 0;
-        }
-        if ((ok & one << s) && mine && all)
-            out |= one << s;
+    /* one pass over the joints, not one per sensor: a joint in the frame
+    ** (both its sensors in ok) gives both a joint, and unsettled, keeps
+    ** both from being judged */
+    uint64_t mine = 0, unsettled = 0;
+    for (int k = 0; k < n; k++) {
+        int p = parent[k];
+        if (p < 0 || !(ok & one << k) || !(ok & one << p))
+            continue;
+        uint64_t both = one << k | one << p;
+        mine |= both;
+        if (!(settled & one << k))
+            unsettled |= both;
     }
-    return out;
+    return ok & mine & ~unsettled;
 }
 
 /* How far a sample leaves its own track's constant-velocity course (tr: the

@@ -278,10 +278,55 @@ static void test_rule(void **state)
     assert_int_equal(skc_outlier_frame(&o, 4, parent, j, judged, all, p), 8);
 }
 
+/* skc_outlier_judged against its definition, sensor by sensor: s is judged
+** when it is in ok, has a joint in the frame (itself and its parent, or a
+** child of it, both in ok), and every such joint is settled. Random trees
+** (parents of lower index, some sensors roots), masks and sizes up to 64. */
+static void test_judged_definition(void **state)
+{
+    (void)state;
+    static const uint64_t one = 1;
+    uint64_t x = 0x243f6a8885a308d3u, checked = 0, some = 0;
+    for (int rep = 0; rep < 4000; rep++) {
+        int parent[SKC_MAX_SENSORS];
+        x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+        int n = 1 + (int)(x % (uint64_t)SKC_MAX_SENSORS);
+        for (int i = 0; i < n; i++) {
+            x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+            parent[i] = i == 0 || x % 7 == 0 ? -1 : (int)((x >> 8) % (uint64_t)i);
+        }
+        x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+        uint64_t ok = x | (rep % 3 == 0 ? ~(uint64_t)0 : 0);
+        x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+        uint64_t settled = rep % 5 == 0 ? ~(uint64_t)0 : x | (x << 3); /* mostly set */
+        if (n < 64)
+            ok &= (one << n) - 1;
+        uint64_t want = 0;
+        for (int s = 0; s < n; s++) {
+            int mine = 0, all = 1;
+            for (int k = 0; k < n; k++) {
+                int p = parent[k];
+                if (p < 0 || (k != s && p != s) || !(ok & one << k) || !(ok & one << p))
+                    continue;
+                mine = 1;
+                all &= (settled & one << k) != 0;
+            }
+            if ((ok & one << s) && mine && all)
+                want |= one << s;
+        }
+        assert_int_equal(skc_outlier_judged(n, parent, settled, ok), want);
+        checked++;
+        some += want != 0 && want != ok;
+    }
+    assert_true(some > 100); /* the cases mixed: some judged, some not */
+    (void)checked;
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_rule),
+        cmocka_unit_test(test_judged_definition),
         cmocka_unit_test(test_early_faults_taken_back),
         cmocka_unit_test(test_corrupted_records_refused),
     };
