@@ -268,39 +268,43 @@ static int check_rotation(const struct skc_sample *s, struct skc_pose *out,
         *reason = SKC_POSE_NONFINITE;
         return 0;
     }
-    /* max |R^T R - I| and the determinant */
+    if (!skc_pose_matrix_rotation(s->R, out->R)) {
+        *reason = SKC_POSE_NOT_ROTATION;
+        return 0;
+    }
+    return 1;
+}
+
+int skc_pose_matrix_rotation(const double M[9], double R[9])
+{
+    /* max |M^T M - I| and the determinant */
     double G[9], worst = 0.0;
-    skc_mat3_tmul(s->R, s->R, G);
+    skc_mat3_tmul(M, M, G);
     for (int i = 0; i < 9; i++) {
         double e = fabs(G[i] - (i % 4 == 0 ? 1.0 : 0.0));
         worst = e > worst ? e : worst;
     }
-    const double *R = s->R;
-    double det = R[0] * (R[4] * R[8] - R[5] * R[7]) - R[1] * (R[3] * R[8] - R[5] * R[6]) +
-                 R[2] * (R[3] * R[7] - R[4] * R[6]);
-    if (worst > SKC_ORTHO_TOL || det <= 0.0) {
-        *reason = SKC_POSE_NOT_ROTATION;
+    double det = M[0] * (M[4] * M[8] - M[5] * M[7]) - M[1] * (M[3] * M[8] - M[5] * M[6]) +
+                 M[2] * (M[3] * M[7] - M[4] * M[6]);
+    if (worst > SKC_ORTHO_TOL || det <= 0.0)
         return 0;
-    }
     /* Re-orthonormalise through the quaternion: for a matrix this close to a
     ** rotation it lands on (first order) the nearest rotation. */
     double q[4];
-    skc_matrix_to_quat(s->R, q);
-    skc_quat_to_matrix(q, out->R);
+    skc_matrix_to_quat(M, q);
+    skc_quat_to_matrix(q, R);
     return 1;
 }
 
-/* Rotation angle (rad) of R. */
-static double angle_of(const double R[9])
+double skc_pose_angle(const double R[9])
 {
     double c = 0.5 * (R[0] + R[4] + R[8] - 1.0);
     return acos(c > 1.0 ? 1.0 : c < -1.0 ? -1.0 : c);
 }
 
-/* How far a sensor can get in dt s (config.h): limbs within reach of a
-** running trunk, and from the speed it had no farther than the strongest push
-** a body gives carries it. */
-static double reach_in(const struct skc_pose_track *tr, double dt)
+/* limbs within reach of a running trunk, and from the speed it had no
+** farther than the strongest push a body gives carries it */
+double skc_pose_reach(const struct skc_pose_track *tr, double dt)
 {
     double limb = SKC_MAX_SPEED_M_S * dt;
     double r = SKC_MAX_BODY_SPEED_M_S * dt + (limb < SKC_MAX_REACH_M ? limb : SKC_MAX_REACH_M);
@@ -312,7 +316,7 @@ static double reach_in(const struct skc_pose_track *tr, double dt)
 }
 
 #if SKC_POSE_FLOAT
-/* reach_in in float, each step rounding once on positive terms */
+/* skc_pose_reach in float, each step rounding once on positive terms */
 static float reach_in_f(const struct skc_pose_track *tr, double dt)
 {
     float t = (float)dt, limb = (float)SKC_MAX_SPEED_M_S * t;
@@ -326,7 +330,7 @@ static float reach_in_f(const struct skc_pose_track *tr, double dt)
 }
 #endif
 
-/* |a - last_t| <= reach_in(tr, dt), as the double decides it; the exact
+/* |a - last_t| <= skc_pose_reach(tr, dt), as the double decides it; the exact
 ** bound is computed once, into *bound (*have), when the float cannot tell */
 static int within_reach(const double a[3], const struct skc_pose_track *tr, double dt,
                         double *bound, int *have)
@@ -339,7 +343,7 @@ static int within_reach(const double a[3], const struct skc_pose_track *tr, doub
     }
 #endif
     if (!*have)
-        *bound = reach_in(tr, dt);
+        *bound = skc_pose_reach(tr, dt);
     *have = 1;
     return sqrt_le(sq3(a, tr->last_t), *bound);
 }
@@ -373,13 +377,9 @@ static int predict(const struct skc_pose_track *tr, double time_s, double pred[3
     return uses;
 }
 
-/* The rotation half of the spike test, exactly: the last step (prev -> last)
-** again, scaled to r = dt / dt0, and the angle from that prediction to R
-** over bound_rad. */
-static int rot_off_exact(const struct skc_pose_track *tr, double r, const double R[9],
-                         double bound_rad)
+void skc_pose_predict_rotation(const struct skc_pose_track *tr, double r, double Rpred[9])
 {
-    double dR[9], q[4], Rstep[9], Rpred[9], E[9];
+    double dR[9], q[4], Rstep[9];
     skc_mat3_tmul(tr->prev_R, tr->last_R, dR);
     skc_matrix_to_quat(dR, q);
     double half = acos(q[0] > 1.0 ? 1.0 : q[0]), sh = sin(half);
@@ -389,8 +389,17 @@ static int rot_off_exact(const struct skc_pose_track *tr, double r, const double
             axis[i] = q[1 + i] / sh;
     skc_axis_angle_to_matrix(axis, 2.0 * half * r, Rstep);
     skc_mat3_mul(tr->last_R, Rstep, Rpred);
+}
+
+/* The rotation half of the spike test, exactly: the angle from the
+** prediction to R over bound_rad. */
+static int rot_off_exact(const struct skc_pose_track *tr, double r, const double R[9],
+                         double bound_rad)
+{
+    double Rpred[9], E[9];
+    skc_pose_predict_rotation(tr, r, Rpred);
     skc_mat3_tmul(Rpred, R, E);
-    return angle_of(E) > bound_rad;
+    return skc_pose_angle(E) > bound_rad;
 }
 
 /* The same decision, cheaply where it is clear. For rotations A, B at angle
@@ -501,7 +510,7 @@ enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc
             out->t[i] = s->t_m[i];
     } else {
         double dt = timed && !nan_bits(tr->last_time_s) ? s->time_s - tr->last_time_s : 0.0;
-        double bound = 0.0; /* reach_in(tr, dt), when needed */
+        double bound = 0.0; /* skc_pose_reach(tr, dt), when needed */
         int have_bound = 0;
         /* Which of t and -t the sensor is at: the one that continues the
         ** track's course, nearer to the constant-velocity prediction where
@@ -533,7 +542,7 @@ enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc
         } else {
             /* A jump. Several in a row that agree: the sensor is over there. */
             double pdt = timed && tr->pending > 0 ? s->time_s - tr->pending_time_s : 0.0;
-            int agrees = tr->pending > 0 && dist_le(s->t_m, tr->pending_t, reach_in(NULL, pdt));
+            int agrees = tr->pending > 0 && dist_le(s->t_m, tr->pending_t, skc_pose_reach(NULL, pdt));
             tr->pending = agrees ? tr->pending + 1 : 1;
             if (tr->pending == 1)
                 tr->pending_since_s = s->time_s;

@@ -90,4 +90,17 @@ void skc_pose_track_init(struct skc_pose_track *tr);
 enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc_sample *s,
                                      struct skc_pose *out, enum skc_pose_reason *reason);
 
+/* The check's exact parts, which its reference (tools/bench/pose_ref.h)
+** shares. skc_pose_matrix_rotation: 1 when M is orthonormal within
+** SKC_ORTHO_TOL with a positive determinant, R then the rotation it is
+** re-orthonormalised to; 0 when it is not a rotation. skc_pose_reach: how far
+** a sensor can get in dt s (config.h) from tr's speed (tr NULL: none).
+** skc_pose_predict_rotation: the last step of tr (prev_R -> last_R) again,
+** scaled to r = dt / dt0, applied to last_R. skc_pose_angle: the rotation
+** angle (rad) of R, by the acos of its trace. */
+int skc_pose_matrix_rotation(const double M[9], double R[9]);
+double skc_pose_reach(const struct skc_pose_track *tr, double dt);
+void skc_pose_predict_rotation(const struct skc_pose_track *tr, double r, double Rpred[9]);
+double skc_pose_angle(const double R[9]);
+
 #endif

@@ -1,8 +1,8 @@
 /*
 ** test_pose_exact.c: skc_pose_check, which decides from squares and cheap
 ** bounds wherever they are clear, against the straightforward exact check
-** it replaced (tools/bench/pose_ref.h, verbatim but for the names: a sqrt
-** for every distance and norm, acos and sin for every rotation), sample by
+** it replaced (tools/bench/pose_ref.h: a sqrt for every distance and norm,
+** acos and sin for every rotation), sample by
 ** sample: the same
 ** verdict, reason, pose to the last bit, and track state. The samples are
 ** random motion and adversarial ones placed at every threshold of the
@@ -127,16 +127,7 @@ static int spike_bounds(const struct skc_pose_track *tr, double time_s, double p
     double r = dt / dt0, dd = 0.5 * dt * (dt + dt0);
     *bound = SKC_SPIKE_M + SKC_MAX_ACCEL_M_S2 * dd;
     *bound_rad = (SKC_SPIKE_DEG + SKC_MAX_ANG_ACCEL_DEG_S2 * dd) * 0.017453292519943295;
-    double dR[9], q[4], Rstep[9];
-    skc_mat3_tmul(tr->prev_R, tr->last_R, dR);
-    skc_matrix_to_quat(dR, q);
-    double half = acos(q[0] > 1.0 ? 1.0 : q[0]), sh = sin(half);
-    double axis[3] = {1, 0, 0};
-    if (sh > 1e-12)
-        for (int i = 0; i < 3; i++)
-            axis[i] = q[1 + i] / sh;
-    skc_axis_angle_to_matrix(axis, 2.0 * half * r, Rstep);
-    skc_mat3_mul(tr->last_R, Rstep, Rpred);
+    skc_pose_predict_rotation(tr, r, Rpred);
     return 1;
 }
 
@@ -243,7 +234,7 @@ static void run(uint64_t seed, long samples, struct tally *t)
         case 5: case 6: /* on the jump bound, as is or mirrored */
             if (b.have) {
                 double dtl = isnan(b.last_time_s) ? 0.0 : s.time_s - b.last_time_s;
-                double reach = ref_reach_in(&b, dtl > 0.0 ? dtl : 0.0);
+                double reach = skc_pose_reach(&b, dtl > 0.0 ? dtl : 0.0);
                 unit_vec(u);
                 double sign = pick(2) ? 1.0 : -1.0;
                 for (int i = 0; i < 3; i++)

@@ -3,7 +3,10 @@
 ** check it replaced: a sqrt for every distance and norm, acos and sin for
 ** every rotation, no cheap tier. src/pose.c decides every sample as this
 ** does (tests/unit/test_pose_exact.c checks it sample by sample; bench_pose
-** times both). Static functions: include it in one file of a program.
+** times both). What the rework left exact, the two share (pose.h: the
+** matrix's orthonormality, the reach, the predicted rotation and its
+** angle); here is the old decision logic. Static functions: include it in
+** one file of a program.
 */
 #ifndef SKELCAL_BENCH_POSE_REF_H
 #define SKELCAL_BENCH_POSE_REF_H
@@ -49,47 +52,11 @@ static int ref_check_rotation(const struct skc_sample *s, struct skc_pose *out,
         *reason = SKC_POSE_NONFINITE;
         return 0;
     }
-    /* max |R^T R - I| and the determinant */
-    double G[9], worst = 0.0;
-    skc_mat3_tmul(s->R, s->R, G);
-    for (int i = 0; i < 9; i++) {
-        double e = fabs(G[i] - (i % 4 == 0 ? 1.0 : 0.0));
-        worst = e > worst ? e : worst;
-    }
-    const double *R = s->R;
-    double det = R[0] * (R[4] * R[8] - R[5] * R[7]) - R[1] * (R[3] * R[8] - R[5] * R[6]) +
-                 R[2] * (R[3] * R[7] - R[4] * R[6]);
-    if (worst > SKC_ORTHO_TOL || det <= 0.0) {
+    if (!skc_pose_matrix_rotation(s->R, out->R)) { /* exact in both */
         *reason = SKC_POSE_NOT_ROTATION;
         return 0;
     }
-    /* Re-orthonormalise through the quaternion: for a matrix this close to a
-    ** rotation it lands on (first order) the nearest rotation. */
-    double q[4];
-    skc_matrix_to_quat(s->R, q);
-    skc_quat_to_matrix(q, out->R);
     return 1;
-}
-
-/* Rotation angle (rad) of R. */
-static double ref_angle_of(const double R[9])
-{
-    double c = 0.5 * (R[0] + R[4] + R[8] - 1.0);
-    return acos(c > 1.0 ? 1.0 : c < -1.0 ? -1.0 : c);
-}
-
-/* How far a sensor can get in dt s (config.h): limbs within reach of a
-** running trunk, and from the speed it had no farther than the strongest push
-** a body gives carries it. */
-static double ref_reach_in(const struct skc_pose_track *tr, double dt)
-{
-    double limb = SKC_MAX_SPEED_M_S * dt;
-    double r = SKC_MAX_BODY_SPEED_M_S * dt + (limb < SKC_MAX_REACH_M ? limb : SKC_MAX_REACH_M);
-    if (tr && tr->have_speed) {
-        double course = tr->speed_m_s * dt + 0.5 * SKC_MAX_PUSH_M_S2 * dt * dt;
-        r = course < r ? course : r;
-    }
-    return r + SKC_JUMP_SLACK_M;
 }
 
 /* The constant-velocity prediction at time_s from the last two accepted
@@ -130,18 +97,10 @@ static int ref_is_spike(struct skc_pose_track *tr, double time_s, const struct s
     double bound = SKC_SPIKE_M + SKC_MAX_ACCEL_M_S2 * dd;
     double bound_rad = (SKC_SPIKE_DEG + SKC_MAX_ANG_ACCEL_DEG_S2 * dd) * 0.017453292519943295;
     /* rotation: the last step (prev -> last) again, scaled to dt */
-    double dR[9], q[4], Rstep[9], Rpred[9], E[9];
-    skc_mat3_tmul(tr->prev_R, tr->last_R, dR);
-    skc_matrix_to_quat(dR, q);
-    double half = acos(q[0] > 1.0 ? 1.0 : q[0]), sh = sin(half);
-    double axis[3] = {1, 0, 0};
-    if (sh > 1e-12)
-        for (int i = 0; i < 3; i++)
-            axis[i] = q[1 + i] / sh;
-    skc_axis_angle_to_matrix(axis, 2.0 * half * r, Rstep);
-    skc_mat3_mul(tr->last_R, Rstep, Rpred);
+    double Rpred[9], E[9];
+    skc_pose_predict_rotation(tr, r, Rpred);
     skc_mat3_tmul(Rpred, p->R, E);
-    int spike = ref_dist3(p->t, pred) > bound || ref_angle_of(E) > bound_rad;
+    int spike = ref_dist3(p->t, pred) > bound || skc_pose_angle(E) > bound_rad;
     if (!spike || tr->spikes >= SKC_SPIKE_RUN) {
         tr->spikes = 0;
         return 0;
@@ -176,7 +135,7 @@ static enum skc_pose_verdict ref_pose_check(struct skc_pose_track *tr, const str
             out->t[i] = s->t_m[i];
     } else {
         double dt = timed && !isnan(tr->last_time_s) ? s->time_s - tr->last_time_s : 0.0;
-        double bound = ref_reach_in(tr, dt);
+        double bound = skc_pose_reach(tr, dt);
         double d_as_is = ref_dist3(s->t_m, tr->last_t), d_mirror = ref_dist3(mirror, tr->last_t);
         /* Which of t and -t the sensor is at: the one that continues the
         ** track's course, nearer to the constant-velocity prediction where
@@ -208,7 +167,7 @@ static enum skc_pose_verdict ref_pose_check(struct skc_pose_track *tr, const str
         } else {
             /* A jump. Several in a row that agree: the sensor is over there. */
             double pdt = timed && tr->pending > 0 ? s->time_s - tr->pending_time_s : 0.0;
-            int agrees = tr->pending > 0 && ref_dist3(s->t_m, tr->pending_t) <= ref_reach_in(NULL, pdt);
+            int agrees = tr->pending > 0 && ref_dist3(s->t_m, tr->pending_t) <= skc_pose_reach(NULL, pdt);
             tr->pending = agrees ? tr->pending + 1 : 1;
             if (tr->pending == 1)
                 tr->pending_since_s = s->time_s;
