@@ -82,12 +82,15 @@ void skc_pose_track_init(struct skc_pose_track *tr)
 }
 
 /* isfinite and isnan from the bits: without an FPU for double, the
-** macros are library comparisons */
+** macros are library comparisons (and a freestanding build calls memcpy
+** for 8 bytes: a union reads them in place) */
 static uint64_t bits_of(double x)
 {
-    uint64_t b;
-    memcpy(&b, &x, sizeof b);
-    return b;
+    union {
+        double d;
+        uint64_t u;
+    } b = {x};
+    return b.u;
 }
 
 static int finite_bits(double x)
@@ -302,6 +305,25 @@ double skc_pose_angle(const double R[9])
     return acos(c > 1.0 ? 1.0 : c < -1.0 ? -1.0 : c);
 }
 
+/* The speed over the track's last step (pose.h: speed_m_s NaN), worked out
+** only when a bound needs it: most samples are decided without (in float,
+** reach_in_f), and on an FPU without double its sqrt and division are
+** library calls of ~1,000 instructions. The same double as computing it
+** when the step was taken: the same operands, last_t - prev_t over
+** last_time_s - prev_time_s. */
+static double step_speed(const struct skc_pose_track *tr)
+{
+    double sp = sqrt(sq3(tr->last_t, tr->prev_t)) / (tr->last_time_s - tr->prev_time_s);
+    return sp < SKC_MAX_SPEED_M_S ? sp : SKC_MAX_SPEED_M_S;
+}
+
+double skc_pose_speed(const struct skc_pose_track *tr)
+{
+    if (!tr->have_speed)
+        return (double)NAN;
+    return nan_bits(tr->speed_m_s) ? step_speed(tr) : tr->speed_m_s;
+}
+
 /* limbs within reach of a running trunk, and from the speed it had no
 ** farther than the strongest push a body gives carries it */
 double skc_pose_reach(const struct skc_pose_track *tr, double dt)
@@ -309,21 +331,38 @@ double skc_pose_reach(const struct skc_pose_track *tr, double dt)
     double limb = SKC_MAX_SPEED_M_S * dt;
     double r = SKC_MAX_BODY_SPEED_M_S * dt + (limb < SKC_MAX_REACH_M ? limb : SKC_MAX_REACH_M);
     if (tr && tr->have_speed) {
-        double course = tr->speed_m_s * dt + 0.5 * SKC_MAX_PUSH_M_S2 * dt * dt;
+        double course = skc_pose_speed(tr) * dt + 0.5 * SKC_MAX_PUSH_M_S2 * dt * dt;
         r = course < r ? course : r;
     }
     return r + SKC_JUMP_SLACK_M;
 }
 
 #if SKC_POSE_FLOAT
-/* skc_pose_reach in float, each step rounding once on positive terms */
+/* step_speed in float: the step and its interval in double (an exact
+** difference but for one rounding), then the squares, sqrtf and the division
+** in float: ~5 roundings against the double's 1, inside reach_in_f's
+** allowance */
+static float step_speed_f(const struct skc_pose_track *tr)
+{
+    float s = 0.0f;
+    for (int i = 0; i < 3; i++) {
+        float d = (float)(tr->last_t[i] - tr->prev_t[i]);
+        s += d * d;
+    }
+    float sp = sqrtf(s) / (float)(tr->last_time_s - tr->prev_time_s);
+    return sp < (float)SKC_MAX_SPEED_M_S ? sp : (float)SKC_MAX_SPEED_M_S;
+}
+
+/* skc_pose_reach in float, each step rounding once on positive terms (the
+** speed itself up to 5 times: 15 roundings in all, 2e-6 allowed) */
 static float reach_in_f(const struct skc_pose_track *tr, double dt)
 {
     float t = (float)dt, limb = (float)SKC_MAX_SPEED_M_S * t;
     float r = (float)SKC_MAX_BODY_SPEED_M_S * t +
               (limb < (float)SKC_MAX_REACH_M ? limb : (float)SKC_MAX_REACH_M);
     if (tr->have_speed) {
-        float course = (float)tr->speed_m_s * t + (float)(0.5 * SKC_MAX_PUSH_M_S2) * t * t;
+        float sp = nan_bits(tr->speed_m_s) ? step_speed_f(tr) : (float)tr->speed_m_s;
+        float course = sp * t + (float)(0.5 * SKC_MAX_PUSH_M_S2) * t * t;
         r = course < r ? course : r;
     }
     return r + (float)SKC_JUMP_SLACK_M;
@@ -576,9 +615,12 @@ enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc
     if ((v == SKC_POSE_CORRECT && *reason == SKC_POSE_REACQUIRED) || sdt > SKC_SPIKE_GAP_S) {
         tr->have_speed = 0;
     } else if (sdt >= SKC_SPEED_MIN_DT_S) {
-        double sp = sqrt(sq3(out->t, tr->last_t)) / sdt;
-        tr->speed_m_s = sp < SKC_MAX_SPEED_M_S ? sp : SKC_MAX_SPEED_M_S;
+        /* over this step (out->t - last_t over sdt): the step the track
+        ** keeps as last and prev below, so worked out when needed */
+        tr->speed_m_s = (double)NAN;
         tr->have_speed = 1;
+    } else if (tr->have_speed && nan_bits(tr->speed_m_s)) {
+        tr->speed_m_s = step_speed(tr); /* the step it was over is about to go */
     }
     if (tr->have) {
         memcpy(tr->prev_t, tr->last_t, sizeof tr->prev_t);

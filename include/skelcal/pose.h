@@ -55,7 +55,9 @@ struct skc_pose_track {
     double last_R[9], prev_R[9];
     unsigned spikes;       /* consecutive spikes refused */
     int have_speed;        /* speed_m_s is measured */
-    double speed_m_s;      /* between the last two accepted samples */
+    double speed_m_s;      /* between the last two accepted samples (NaN: over
+                           ** prev_t -> last_t, not worked out yet:
+                           ** skc_pose_speed) */
 };
 
 /* Outcome of skc_pose_check. */
@@ -99,6 +101,8 @@ enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc
 ** scaled to r = dt / dt0, applied to last_R. skc_pose_angle: the rotation
 ** angle (rad) of R, by the acos of its trace. */
 int skc_pose_matrix_rotation(const double M[9], double R[9]);
+/* The track's speed (m/s) as the reach uses it; NaN when it has none. */
+double skc_pose_speed(const struct skc_pose_track *tr);
 double skc_pose_reach(const struct skc_pose_track *tr, double dt);
 void skc_pose_predict_rotation(const struct skc_pose_track *tr, double r, double Rpred[9]);
 double skc_pose_angle(const double R[9]);

@@ -172,13 +172,19 @@ static void both(struct skc_pose_track *a, struct skc_pose_track *b, const struc
     enum skc_pose_reason ra = SKC_POSE_REASONS, rb = SKC_POSE_REASONS;
     enum skc_pose_verdict va = skc_pose_check(a, s, &pa, &ra);
     enum skc_pose_verdict vb = ref_pose_check(b, s, &pb, &rb);
+    /* the check leaves the speed over the last step to be worked out when
+    ** needed (pose.h): compared as worked out, to the bit; without a speed
+    ** (have_speed 0) the field is not read, and the reference's holds an
+    ** older speed the check may never have worked out */
+    struct skc_pose_track ae = *a;
+    ae.speed_m_s = ae.have_speed ? skc_pose_speed(a) : b->speed_m_s;
     if (va != vb || ra != rb || memcmp(&pa, &pb, sizeof pa) != 0 ||
-        memcmp(a, b, sizeof *a) != 0) {
+        memcmp(&ae, b, sizeof *a) != 0) {
         print_error("sample %lu: verdict %d / %d (reference), reason %s / %s; pose %s; "
                     "track %s\n",
                     t->n, (int)va, (int)vb, skc_pose_reason_str(ra), skc_pose_reason_str(rb),
                     memcmp(&pa, &pb, sizeof pa) ? "differs" : "same",
-                    memcmp(a, b, sizeof *a) ? "differs" : "same");
+                    memcmp(&ae, b, sizeof *a) ? "differs" : "same");
         fail();
     }
     t->n++;
