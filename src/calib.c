@@ -229,14 +229,14 @@ skc_status skc_calib_set_root(struct skc_calib *c, int root)
 }
 
 /* The samples of ok that the settled joints call corrupted records
-** (skelcal/outlier.h), counted; their tracks go back to before them
-** (before[]), so the next sample is judged against the body's real course. A
+** (skelcal/outlier.h), counted; their tracks are not committed (they stay
+** as before them), so the next sample is judged against the body's real
+** course. A
 ** joint judges as soon as its fit is good enough (skc_outlier_armed): with
 ** the hierarchy given, from the first solve that has it so; inferred, once
 ** the tree is complete and the joint has kept its parent for
 ** SKC_SLIP_STABLE_SOLVES solves (before, a joint may be no joint at all). */
-static uint64_t outliers(struct skc_calib *c, uint64_t ok, const struct skc_pose_track *before,
-                         uint64_t *settled_out)
+static uint64_t outliers(struct skc_calib *c, uint64_t ok, uint64_t *settled_out)
 {
     static const uint64_t one = 1;
     c->outlier.held_out = 0;
@@ -255,7 +255,6 @@ static uint64_t outliers(struct skc_calib *c, uint64_t ok, const struct skc_pose
         if (off & one << i) {
             c->sensor[i].rejected++;
             c->rejected[SKC_POSE_OUTLIER]++;
-            c->sensor[i].track = before[i];
         }
     return off;
 }
@@ -376,19 +375,26 @@ static void recheck_held(struct skc_calib *c, uint64_t settled)
 
 /* A frame just accumulated with samples its joints could not judge (not all
 ** settled) is held, to be judged once they can (skelcal/outlier.h). Before the
-** first solve of an inferred tree no sensor has a joint yet: all are held. */
-static void hold(struct skc_calib *c, uint64_t ok, uint64_t settled,
-                 const struct skc_pose_track *before)
+** first solve of an inferred tree no sensor has a joint yet: all are held.
+** The tracks are still those before the frame (its samples are committed
+** after): the ones to judge are copied for the store's score. */
+static void hold(struct skc_calib *c, uint64_t ok, uint64_t settled)
 {
+    static const uint64_t one = 1;
     int parent[SKC_MAX_SENSORS];
     for (int i = 0; i < c->n; i++)
         parent[i] = tree_parent(c, i);
     uint64_t judge = ok & ~skc_outlier_judged(c->n, parent, settled, ok);
     if (c->mode == SKC_HIER_GIVEN || c->solved)
         judge &= skc_outlier_judged(c->n, parent, ~(uint64_t)0, ok);
-    if (judge)
-        skc_outlier_hold(&c->outlier, c->frames, c->n, parent, c->solved ? c->joint : NULL, ok,
-                         judge, c->outlier.held_out, c->last, before, c->last_time_s);
+    if (!judge)
+        return;
+    struct skc_pose_track before[SKC_MAX_SENSORS];
+    for (int i = 0; i < c->n; i++)
+        if (judge & one << i)
+            before[i] = c->sensor[i].track;
+    skc_outlier_hold(&c->outlier, c->frames, c->n, parent, c->solved ? c->joint : NULL, ok, judge,
+                     c->outlier.held_out, c->last, before, c->last_time_s);
 }
 
 /* A sensor's first sample: t or -t? Its own track cannot tell (src/pose.c),
@@ -409,7 +415,8 @@ static double median_dist(double *d, int n)
     return n % 2 ? d[n / 2] : 0.5 * (d[n / 2 - 1] + d[n / 2]);
 }
 
-static int first_mirrored(const struct skc_calib *c, const struct skc_frame *f, int i)
+static int first_mirrored(const struct skc_calib *c, const struct skc_frame *f, int i,
+                          uint64_t accepted)
 {
     static const uint64_t one = 1;
     const double *t = f->sample[i].t_m;
@@ -422,7 +429,9 @@ static int first_mirrored(const struct skc_calib *c, const struct skc_frame *f, 
         if (j == i)
             continue;
         const double *o = NULL;
-        if (c->sensor[j].track.have)
+        if (accepted & one << j) /* this frame's, not committed yet */
+            o = c->last[j].t;
+        else if (c->sensor[j].track.have)
             o = c->sensor[j].track.last_t;
         else if (f->present & one << j)
             o = f->sample[j].t_m;
@@ -448,7 +457,9 @@ skc_status skc_calib_add_frame(struct skc_calib *c, const struct skc_frame *f)
     if (c->n < SKC_MAX_SENSORS && (f->present >> c->n) != 0)
         return SKC_ERR_ARG;
     uint64_t ok = 0;
-    struct skc_pose_track before[SKC_MAX_SENSORS];
+    /* each sample checked against its track as it is, the track committed
+    ** once the joints have accepted it too (outliers(), below) */
+    struct skc_pose_accept acc[SKC_MAX_SENSORS];
     for (int i = 0; i < c->n; i++) {
         if (!(f->present & one << i))
             continue;
@@ -456,21 +467,19 @@ skc_status skc_calib_add_frame(struct skc_calib *c, const struct skc_frame *f)
         struct skc_pose pose;
         enum skc_pose_reason why = SKC_POSE_NONFINITE;
         s->samples++;
-        before[i] = s->track;
         struct skc_sample first;
         const struct skc_sample *in = &f->sample[i];
-        int mirrored = !s->track.have && first_mirrored(c, f, i);
+        int mirrored = !s->track.have && first_mirrored(c, f, i, ok);
         if (mirrored) {
             first = *in;
             for (int a = 0; a < 3; a++)
                 first.t_m[a] = -first.t_m[a];
             in = &first;
         }
-        enum skc_pose_verdict v = skc_pose_check(&s->track, in, &pose, &why);
+        enum skc_pose_verdict v = skc_pose_judge(&s->track, in, &pose, &why, &acc[i]);
         if (mirrored && v == SKC_POSE_ACCEPT) {
-            v = SKC_POSE_CORRECT;
-            why = SKC_POSE_HEMISPHERE;
-            s->track.flipped = 1;
+            v = acc[i].verdict = SKC_POSE_CORRECT;
+            why = acc[i].reason = SKC_POSE_HEMISPHERE;
         }
         if (v == SKC_POSE_REJECT) {
             s->rejected++;
@@ -481,11 +490,14 @@ skc_status skc_calib_add_frame(struct skc_calib *c, const struct skc_frame *f)
             s->corrected++;
             c->corrected[why]++;
         }
-        c->last[i] = pose;
+        for (int a = 0; a < 9; a++) /* not memcpy: byte by byte where freestanding */
+            c->last[i].R[a] = pose.R[a];
+        for (int a = 0; a < 3; a++)
+            c->last[i].t[a] = pose.t[a];
         ok |= one << i;
     }
     uint64_t settled;
-    ok &= ~outliers(c, ok, before, &settled);
+    ok &= ~outliers(c, ok, &settled);
     recheck_held(c, settled);
     c->last_present = ok;
     if (!ok)
@@ -536,7 +548,10 @@ skc_status skc_calib_add_frame(struct skc_calib *c, const struct skc_frame *f)
     if (alone)
         PAIRS_FOLD(c);
 #endif
-    hold(c, ok, settled, before);
+    hold(c, ok, settled);
+    for (int i = 0; i < c->n; i++)
+        if (ok & one << i)
+            skc_pose_commit(&c->sensor[i].track, &acc[i], &c->last[i]);
     watch_slips(c, ok, f->time_s);
     return SKC_OK;
 }

@@ -55,8 +55,8 @@
 #include "skelcal/pose.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdint.h>
-#include <string.h>
 
 /* The cheap tiers' arithmetic (pose.h, SKC_POSE_FLOAT): single precision
 ** where the FPU has no double, else double. */
@@ -483,14 +483,13 @@ static int rot_clear(const struct skc_pose_track *tr, double r, const double R[9
 }
 
 /* The spike test (see the top of this file) of p at time_s, from predict()'s
-** uses, pred and r; counts the run in tr. */
+** uses, pred and r; counts a refused one's run in tr (an accepted sample
+** ends the run: skc_pose_commit). */
 static int is_spike(struct skc_pose_track *tr, double time_s, const struct skc_pose *p, int uses,
                     const double pred[3], double r)
 {
-    if (!(uses & PRED_EVEN)) {
-        tr->spikes = 0;
+    if (!(uses & PRED_EVEN))
         return 0;
-    }
     double dt = time_s - tr->last_time_s, dt0 = tr->last_time_s - tr->prev_time_s;
     int spike;
 #if SKC_POSE_FLOAT
@@ -513,16 +512,15 @@ static int is_spike(struct skc_pose_track *tr, double time_s, const struct skc_p
         spike = !dist_le(p->t, pred, bound) ||
                 (!rot_clear(tr, r, p->R, (tier)bound_rad) && rot_off_exact(tr, r, p->R, bound_rad));
     }
-    if (!spike || tr->spikes >= SKC_SPIKE_RUN) {
-        tr->spikes = 0;
+    if (!spike || tr->spikes >= SKC_SPIKE_RUN)
         return 0;
-    }
     tr->spikes++;
     return 1;
 }
 
-enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc_sample *s,
-                                     struct skc_pose *out, enum skc_pose_reason *reason)
+enum skc_pose_verdict skc_pose_judge(struct skc_pose_track *tr, const struct skc_sample *s,
+                                     struct skc_pose *out, enum skc_pose_reason *reason,
+                                     struct skc_pose_accept *acc)
 {
     if (!all_finite(s->t_m, 3)) {
         *reason = SKC_POSE_NONFINITE;
@@ -542,7 +540,7 @@ enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc
     }
     double mirror[3] = {-s->t_m[0], -s->t_m[1], -s->t_m[2]};
     enum skc_pose_verdict v = SKC_POSE_ACCEPT;
-    double pred[3], pr = 0.0;
+    double pred[3], pr = 0.0, pending_since = 0.0;
     int uses = tr->have ? predict(tr, s->time_s, pred, &pr) : 0; /* none without stamps */
     if (!tr->have) {
         for (int i = 0; i < 3; i++)
@@ -582,16 +580,17 @@ enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc
             /* A jump. Several in a row that agree: the sensor is over there. */
             double pdt = timed && tr->pending > 0 ? s->time_s - tr->pending_time_s : 0.0;
             int agrees = tr->pending > 0 && dist_le(s->t_m, tr->pending_t, skc_pose_reach(NULL, pdt));
-            tr->pending = agrees ? tr->pending + 1 : 1;
-            if (tr->pending == 1)
-                tr->pending_since_s = s->time_s;
-            tr->pending_time_s = s->time_s;
-            for (int i = 0; i < 3; i++)
-                tr->pending_t[i] = s->t_m[i];
-            int settled = timed ? tr->pending >= SKC_REACQUIRE_SAMPLES &&
-                                      s->time_s - tr->pending_since_s >= SKC_REACQUIRE_S
-                                : tr->pending >= 6 * SKC_REACQUIRE_SAMPLES;
+            unsigned pending = agrees ? tr->pending + 1 : 1;
+            pending_since = pending == 1 ? s->time_s : tr->pending_since_s;
+            int settled = timed ? pending >= SKC_REACQUIRE_SAMPLES &&
+                                      s->time_s - pending_since >= SKC_REACQUIRE_S
+                                : pending >= 6 * SKC_REACQUIRE_SAMPLES;
             if (!settled) {
+                tr->pending = pending;
+                tr->pending_since_s = pending_since;
+                tr->pending_time_s = s->time_s;
+                for (int i = 0; i < 3; i++)
+                    tr->pending_t[i] = s->t_m[i];
                 *reason = SKC_POSE_JUMP;
                 return SKC_POSE_REJECT;
             }
@@ -601,18 +600,39 @@ enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc
             *reason = SKC_POSE_REACQUIRED;
         }
     }
-    if (tr->have && timed && !nan_bits(tr->last_time_s) &&
-        !(v == SKC_POSE_CORRECT && *reason == SKC_POSE_REACQUIRED)) {
-        if (is_spike(tr, s->time_s, out, uses, pred, pr)) {
-            *reason = SKC_POSE_SPIKE;
-            return SKC_POSE_REJECT;
-        }
+    int reacquired = v == SKC_POSE_CORRECT && *reason == SKC_POSE_REACQUIRED;
+    int tested = tr->have && timed && !nan_bits(tr->last_time_s) && !reacquired;
+    if (tested && is_spike(tr, s->time_s, out, uses, pred, pr)) {
+        *reason = SKC_POSE_SPIKE;
+        return SKC_POSE_REJECT;
     }
+    acc->time_s = s->time_s;
+    acc->pending_since_s = pending_since;
+    acc->verdict = v;
+    acc->reason = v == SKC_POSE_CORRECT ? *reason : SKC_POSE_REASONS;
+    acc->spike_tested = tested;
+    return v;
+}
+
+void skc_pose_commit(struct skc_pose_track *tr, const struct skc_pose_accept *acc,
+                     const struct skc_pose *out)
+{
+    int timed = !nan_bits(acc->time_s);
+    int reacquired = acc->verdict == SKC_POSE_CORRECT && acc->reason == SKC_POSE_REACQUIRED;
+    if (reacquired) { /* the jumps it ends, as a refused one would have left them */
+        tr->pending_since_s = acc->pending_since_s;
+        tr->pending_time_s = acc->time_s;
+        for (int i = 0; i < 3; i++)
+            tr->pending_t[i] = out->t[i];
+    }
+    if (acc->spike_tested)
+        tr->spikes = 0;
     /* the speed the next sample starts from; over intervals too short to
     ** measure it (repeated stamps) the last estimate stands; across a gap
     ** (a dropout, out of range) it is unknown */
-    double sdt = timed && tr->have && !nan_bits(tr->last_time_s) ? s->time_s - tr->last_time_s : 0.0;
-    if ((v == SKC_POSE_CORRECT && *reason == SKC_POSE_REACQUIRED) || sdt > SKC_SPIKE_GAP_S) {
+    double sdt = timed && tr->have && !nan_bits(tr->last_time_s) ? acc->time_s - tr->last_time_s
+                                                                : 0.0;
+    if (reacquired || sdt > SKC_SPIKE_GAP_S) {
         tr->have_speed = 0;
     } else if (sdt >= SKC_SPEED_MIN_DT_S) {
         /* over this step (out->t - last_t over sdt): the step the track
@@ -622,18 +642,31 @@ enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc
     } else if (tr->have_speed && nan_bits(tr->speed_m_s)) {
         tr->speed_m_s = step_speed(tr); /* the step it was over is about to go */
     }
+    /* element by element: a freestanding build's memcpy goes byte by byte */
     if (tr->have) {
-        memcpy(tr->prev_t, tr->last_t, sizeof tr->prev_t);
-        memcpy(tr->prev_R, tr->last_R, sizeof tr->prev_R);
+        for (int i = 0; i < 3; i++)
+            tr->prev_t[i] = tr->last_t[i];
+        for (int i = 0; i < 9; i++)
+            tr->prev_R[i] = tr->last_R[i];
         tr->prev_time_s = tr->last_time_s;
         tr->have2 = 1;
     }
-    memcpy(tr->last_R, out->R, sizeof tr->last_R);
+    for (int i = 0; i < 9; i++)
+        tr->last_R[i] = out->R[i];
     tr->have = 1;
     tr->pending = 0;
-    tr->flipped = v == SKC_POSE_CORRECT && *reason == SKC_POSE_HEMISPHERE;
+    tr->flipped = acc->verdict == SKC_POSE_CORRECT && acc->reason == SKC_POSE_HEMISPHERE;
     for (int i = 0; i < 3; i++)
         tr->last_t[i] = out->t[i];
-    tr->last_time_s = timed ? s->time_s : tr->last_time_s;
+    tr->last_time_s = timed ? acc->time_s : tr->last_time_s;
+}
+
+enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc_sample *s,
+                                     struct skc_pose *out, enum skc_pose_reason *reason)
+{
+    struct skc_pose_accept acc;
+    enum skc_pose_verdict v = skc_pose_judge(tr, s, out, reason, &acc);
+    if (v != SKC_POSE_REJECT)
+        skc_pose_commit(tr, &acc, out);
     return v;
 }

@@ -92,6 +92,27 @@ void skc_pose_track_init(struct skc_pose_track *tr);
 enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc_sample *s,
                                      struct skc_pose *out, enum skc_pose_reason *reason);
 
+/* skc_pose_check in two halves, for a caller that may still refuse an
+** accepted sample (the joints: src/calib.c) without saving the track to
+** put it back. skc_pose_judge decides; a refusal changes tr at once (the
+** runs of jumps and spikes it counts), an acceptance leaves tr as it was
+** and fills *acc; skc_pose_commit(tr, acc, out) then takes the accepted
+** sample into the track, as skc_pose_check does. A caller may make an
+** accepted sample CORRECT / SKC_POSE_HEMISPHERE before committing it (a
+** first sample it unflipped itself). */
+struct skc_pose_accept {
+    double time_s;
+    double pending_since_s;        /* SKC_POSE_REACQUIRED: the jumps' start */
+    enum skc_pose_verdict verdict; /* ACCEPT or CORRECT */
+    enum skc_pose_reason reason;   /* CORRECT: why */
+    int spike_tested;              /* the spike test ran (and its run ends) */
+};
+enum skc_pose_verdict skc_pose_judge(struct skc_pose_track *tr, const struct skc_sample *s,
+                                     struct skc_pose *out, enum skc_pose_reason *reason,
+                                     struct skc_pose_accept *acc);
+void skc_pose_commit(struct skc_pose_track *tr, const struct skc_pose_accept *acc,
+                     const struct skc_pose *out);
+
 /* The check's exact parts, which its reference (tools/bench/pose_ref.h)
 ** shares. skc_pose_matrix_rotation: 1 when M is orthonormal within
 ** SKC_ORTHO_TOL with a positive determinant, R then the rotation it is

@@ -4,6 +4,7 @@
 */
 #include "testutil.h"
 
+#include "skelcal/calib.h"
 #include "skelcal/pose.h"
 
 static struct skc_sample quat_sample(double t, double x, double y, double z)
@@ -363,6 +364,67 @@ static void test_fast_motion_is_data(void **state)
     assert_int_equal(why, SKC_POSE_JUMP);
 }
 
+/* The median of the two distances from t (or -t) to a and b. */
+static double mean2(const double t[3], double sign, const double a[3], const double b[3])
+{
+    double da = 0.0, db = 0.0;
+    for (int k = 0; k < 3; k++) {
+        da += (sign * t[k] - a[k]) * (sign * t[k] - a[k]);
+        db += (sign * t[k] - b[k]) * (sign * t[k] - b[k]);
+    }
+    return 0.5 * (sqrt(da) + sqrt(db));
+}
+
+/* First samples all in one frame: a sensor's side is judged against the
+** others where this frame has put them, a sensor unflipped before it where
+** it was unflipped to (its track's position), not where it was reported. */
+static void test_first_samples_judged_where_unflipped(void **state)
+{
+    (void)state;
+    static struct skc_calib c;
+    static const double raw[3][3] = {
+        {0.313, -0.374, 0.483}, {0.146, -0.636, -0.292}, {-0.764, 0.239, -0.785}};
+    skc_calib_init(&c, SKC_HIER_INFER);
+    struct skc_frame f;
+    memset(&f, 0, sizeof f);
+    for (int i = 0; i < 3; i++) {
+        char name[8] = {'s', (char)('0' + i), 0};
+        int idx;
+        assert_int_equal(skc_calib_sensor(&c, name, &idx), SKC_OK);
+        f.sample[i] = quat_sample(0.0, raw[i][0], raw[i][1], raw[i][2]);
+        f.present |= 1u << i;
+    }
+    f.time_s = 0.0;
+    /* the rule (calib.c, first_mirrored), by hand: sensor 0 against the
+    ** others as reported, mirrored (nearer by the margin as -t) */
+    int m0 = mean2(raw[0], -1.0, raw[1], raw[2]) + SKC_HEMI_BODY_MARGIN_M <
+             mean2(raw[0], 1.0, raw[1], raw[2]);
+    assert_true(m0);
+    double at0[3] = {-raw[0][0], -raw[0][1], -raw[0][2]};
+    int m1 = mean2(raw[1], -1.0, at0, raw[2]) + SKC_HEMI_BODY_MARGIN_M <
+             mean2(raw[1], 1.0, at0, raw[2]);
+    assert_false(m1);
+    /* sensor 2 against 0 where it is now and 1: as reported; against 0 as
+    ** reported it would be mirrored, so the two readings differ here */
+    int m2 = mean2(raw[2], -1.0, at0, raw[1]) + SKC_HEMI_BODY_MARGIN_M <
+             mean2(raw[2], 1.0, at0, raw[1]);
+    int m2_raw = mean2(raw[2], -1.0, raw[0], raw[1]) + SKC_HEMI_BODY_MARGIN_M <
+                 mean2(raw[2], 1.0, raw[0], raw[1]);
+    assert_false(m2);
+    assert_true(m2_raw);
+    assert_int_equal(skc_calib_add_frame(&c, &f), SKC_OK);
+    assert_int_equal(c.last_present, 7);
+    assert_int_equal(c.corrected[SKC_POSE_HEMISPHERE], 1);
+    for (int k = 0; k < 3; k++) {
+        assert_true(c.last[0].t[k] == at0[k]);
+        assert_true(c.sensor[0].track.last_t[k] == at0[k]);
+        assert_true(c.last[1].t[k] == raw[1][k]);
+        assert_true(c.last[2].t[k] == raw[2][k]);
+    }
+    assert_int_equal(c.sensor[0].track.flipped, 1);
+    assert_int_equal(c.sensor[2].track.flipped, 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -375,6 +437,7 @@ int main(void)
         cmocka_unit_test(test_spike_right_after_a_refused_sample),
         cmocka_unit_test(test_reacquire_after_a_real_move),
         cmocka_unit_test(test_fast_motion_is_data),
+        cmocka_unit_test(test_first_samples_judged_where_unflipped),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -162,16 +162,44 @@ struct tally {
     unsigned long n, verdict[3], reason[SKC_POSE_REASONS];
 };
 
+/* skc_pose_check's two halves on a copy of a (before the check): judging
+** an accepted sample leaves the track as it was to the bit, and the commit
+** then gives what skc_pose_check gives (a: after it); a refused one changes
+** the track as skc_pose_check does. */
+static void halves(const struct skc_pose_track *before, const struct skc_pose_track *a,
+                   const struct skc_sample *s, enum skc_pose_verdict va,
+                   const struct skc_pose *pa, unsigned long n)
+{
+    struct skc_pose_track c = *before;
+    struct skc_pose pc;
+    struct skc_pose_accept acc;
+    enum skc_pose_reason rc = SKC_POSE_REASONS;
+    memset(&pc, 0, sizeof pc);
+    enum skc_pose_verdict vc = skc_pose_judge(&c, s, &pc, &rc, &acc);
+    int kept = memcmp(&c, before, sizeof c) == 0;
+    if (vc != SKC_POSE_REJECT)
+        skc_pose_commit(&c, &acc, &pc);
+    if (vc != va || (vc != SKC_POSE_REJECT && !kept) || memcmp(&pc, pa, sizeof pc) != 0 ||
+        memcmp(&c, a, sizeof c) != 0) {
+        print_error("sample %lu: judge + commit: verdict %d / %d, track %s while judged, "
+                    "then %s\n", n, (int)vc, (int)va, kept ? "kept" : "changed",
+                    memcmp(&c, a, sizeof c) ? "differs" : "same");
+        fail();
+    }
+}
+
 /* One sample through both; everything they give and keep must agree. */
 static void both(struct skc_pose_track *a, struct skc_pose_track *b, const struct skc_sample *s,
                  struct tally *t)
 {
+    struct skc_pose_track before = *a;
     struct skc_pose pa, pb;
     memset(&pa, 0, sizeof pa);
     memset(&pb, 0, sizeof pb);
     enum skc_pose_reason ra = SKC_POSE_REASONS, rb = SKC_POSE_REASONS;
     enum skc_pose_verdict va = skc_pose_check(a, s, &pa, &ra);
     enum skc_pose_verdict vb = ref_pose_check(b, s, &pb, &rb);
+    halves(&before, a, s, va, &pa, t->n);
     /* the check leaves the speed over the last step to be worked out when
     ** needed (pose.h): compared as worked out, to the bit; without a speed
     ** (have_speed 0) the field is not read, and the reference's holds an
