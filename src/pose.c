@@ -614,8 +614,8 @@ enum skc_pose_verdict skc_pose_judge(struct skc_pose_track *tr, const struct skc
     return v;
 }
 
-void skc_pose_commit(struct skc_pose_track *tr, const struct skc_pose_accept *acc,
-                     const struct skc_pose *out)
+void skc_pose_commit(struct skc_pose_track *restrict tr, const struct skc_pose_accept *acc,
+                     const struct skc_pose *restrict out)
 {
     int timed = !nan_bits(acc->time_s);
     int reacquired = acc->verdict == SKC_POSE_CORRECT && acc->reason == SKC_POSE_REACQUIRED;

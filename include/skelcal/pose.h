@@ -110,8 +110,8 @@ struct skc_pose_accept {
 enum skc_pose_verdict skc_pose_judge(struct skc_pose_track *tr, const struct skc_sample *s,
                                      struct skc_pose *out, enum skc_pose_reason *reason,
                                      struct skc_pose_accept *acc);
-void skc_pose_commit(struct skc_pose_track *tr, const struct skc_pose_accept *acc,
-                     const struct skc_pose *out);
+void skc_pose_commit(struct skc_pose_track *restrict tr, const struct skc_pose_accept *acc,
+                     const struct skc_pose *restrict out);
 
 /* The check's exact parts, which its reference (tools/bench/pose_ref.h)
 ** shares. skc_pose_matrix_rotation: 1 when M is orthonormal within
