@@ -55,8 +55,8 @@
 #include "skelcal/pose.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdint.h>
-#include <string.h>
 
 /* The cheap tiers' arithmetic (pose.h, SKC_POSE_FLOAT): single precision
 ** where the FPU has no double, else double. */
@@ -82,12 +82,15 @@ void skc_pose_track_init(struct skc_pose_track *tr)
 }
 
 /* isfinite and isnan from the bits: without an FPU for double, the
-** macros are library comparisons */
+** macros are library comparisons (and a freestanding build calls memcpy
+** for 8 bytes: a union reads them in place) */
 static uint64_t bits_of(double x)
 {
-    uint64_t b;
-    memcpy(&b, &x, sizeof b);
-    return b;
+    union {
+        double d;
+        uint64_t u;
+    } b = {x};
+    return b.u;
 }
 
 static int finite_bits(double x)
@@ -268,65 +271,105 @@ static int check_rotation(const struct skc_sample *s, struct skc_pose *out,
         *reason = SKC_POSE_NONFINITE;
         return 0;
     }
-    /* max |R^T R - I| and the determinant */
+    if (!skc_pose_matrix_rotation(s->R, out->R)) {
+        *reason = SKC_POSE_NOT_ROTATION;
+        return 0;
+    }
+    return 1;
+}
+
+int skc_pose_matrix_rotation(const double M[9], double R[9])
+{
+    /* max |M^T M - I| and the determinant */
     double G[9], worst = 0.0;
-    skc_mat3_tmul(s->R, s->R, G);
+    skc_mat3_tmul(M, M, G);
     for (int i = 0; i < 9; i++) {
         double e = fabs(G[i] - (i % 4 == 0 ? 1.0 : 0.0));
         worst = e > worst ? e : worst;
     }
-    const double *R = s->R;
-    double det = R[0] * (R[4] * R[8] - R[5] * R[7]) - R[1] * (R[3] * R[8] - R[5] * R[6]) +
-                 R[2] * (R[3] * R[7] - R[4] * R[6]);
-    if (worst > SKC_ORTHO_TOL || det <= 0.0) {
-        *reason = SKC_POSE_NOT_ROTATION;
+    double det = M[0] * (M[4] * M[8] - M[5] * M[7]) - M[1] * (M[3] * M[8] - M[5] * M[6]) +
+                 M[2] * (M[3] * M[7] - M[4] * M[6]);
+    if (worst > SKC_ORTHO_TOL || det <= 0.0)
         return 0;
-    }
     /* Re-orthonormalise through the quaternion: for a matrix this close to a
     ** rotation it lands on (first order) the nearest rotation. */
     double q[4];
-    skc_matrix_to_quat(s->R, q);
-    skc_quat_to_matrix(q, out->R);
+    skc_matrix_to_quat(M, q);
+    skc_quat_to_matrix(q, R);
     return 1;
 }
 
-/* Rotation angle (rad) of R. */
-static double angle_of(const double R[9])
+double skc_pose_angle(const double R[9])
 {
     double c = 0.5 * (R[0] + R[4] + R[8] - 1.0);
     return acos(c > 1.0 ? 1.0 : c < -1.0 ? -1.0 : c);
 }
 
-/* How far a sensor can get in dt s (config.h): limbs within reach of a
-** running trunk, and from the speed it had no farther than the strongest push
-** a body gives carries it. */
-static double reach_in(const struct skc_pose_track *tr, double dt)
+/* The speed over the track's last step (pose.h: speed_m_s NaN), worked out
+** only when a bound needs it: most samples are decided without (in float,
+** reach_in_f), and on an FPU without double its sqrt and division are
+** library calls of ~1,000 instructions. The same double as computing it
+** when the step was taken: the same operands, last_t - prev_t over
+** last_time_s - prev_time_s. */
+static double step_speed(const struct skc_pose_track *tr)
+{
+    double sp = sqrt(sq3(tr->last_t, tr->prev_t)) / (tr->last_time_s - tr->prev_time_s);
+    return sp < SKC_MAX_SPEED_M_S ? sp : SKC_MAX_SPEED_M_S;
+}
+
+double skc_pose_speed(const struct skc_pose_track *tr)
+{
+    if (!tr->have_speed)
+        return (double)NAN;
+    return nan_bits(tr->speed_m_s) ? step_speed(tr) : tr->speed_m_s;
+}
+
+/* limbs within reach of a running trunk, and from the speed it had no
+** farther than the strongest push a body gives carries it */
+double skc_pose_reach(const struct skc_pose_track *tr, double dt)
 {
     double limb = SKC_MAX_SPEED_M_S * dt;
     double r = SKC_MAX_BODY_SPEED_M_S * dt + (limb < SKC_MAX_REACH_M ? limb : SKC_MAX_REACH_M);
     if (tr && tr->have_speed) {
-        double course = tr->speed_m_s * dt + 0.5 * SKC_MAX_PUSH_M_S2 * dt * dt;
+        double course = skc_pose_speed(tr) * dt + 0.5 * SKC_MAX_PUSH_M_S2 * dt * dt;
         r = course < r ? course : r;
     }
     return r + SKC_JUMP_SLACK_M;
 }
 
 #if SKC_POSE_FLOAT
-/* reach_in in float, each step rounding once on positive terms */
+/* step_speed in float: the step and its interval in double (an exact
+** difference but for one rounding), then the squares, sqrtf and the division
+** in float: ~5 roundings against the double's 1, inside reach_in_f's
+** allowance */
+static float step_speed_f(const struct skc_pose_track *tr)
+{
+    float s = 0.0f;
+    for (int i = 0; i < 3; i++) {
+        float d = (float)(tr->last_t[i] - tr->prev_t[i]);
+        s += d * d;
+    }
+    float sp = sqrtf(s) / (float)(tr->last_time_s - tr->prev_time_s);
+    return sp < (float)SKC_MAX_SPEED_M_S ? sp : (float)SKC_MAX_SPEED_M_S;
+}
+
+/* skc_pose_reach in float, each step rounding once on positive terms (the
+** speed itself up to 5 times: 15 roundings in all, 2e-6 allowed) */
 static float reach_in_f(const struct skc_pose_track *tr, double dt)
 {
     float t = (float)dt, limb = (float)SKC_MAX_SPEED_M_S * t;
     float r = (float)SKC_MAX_BODY_SPEED_M_S * t +
               (limb < (float)SKC_MAX_REACH_M ? limb : (float)SKC_MAX_REACH_M);
     if (tr->have_speed) {
-        float course = (float)tr->speed_m_s * t + (float)(0.5 * SKC_MAX_PUSH_M_S2) * t * t;
+        float sp = nan_bits(tr->speed_m_s) ? step_speed_f(tr) : (float)tr->speed_m_s;
+        float course = sp * t + (float)(0.5 * SKC_MAX_PUSH_M_S2) * t * t;
         r = course < r ? course : r;
     }
     return r + (float)SKC_JUMP_SLACK_M;
 }
 #endif
 
-/* |a - last_t| <= reach_in(tr, dt), as the double decides it; the exact
+/* |a - last_t| <= skc_pose_reach(tr, dt), as the double decides it; the exact
 ** bound is computed once, into *bound (*have), when the float cannot tell */
 static int within_reach(const double a[3], const struct skc_pose_track *tr, double dt,
                         double *bound, int *have)
@@ -339,7 +382,7 @@ static int within_reach(const double a[3], const struct skc_pose_track *tr, doub
     }
 #endif
     if (!*have)
-        *bound = reach_in(tr, dt);
+        *bound = skc_pose_reach(tr, dt);
     *have = 1;
     return sqrt_le(sq3(a, tr->last_t), *bound);
 }
@@ -373,13 +416,9 @@ static int predict(const struct skc_pose_track *tr, double time_s, double pred[3
     return uses;
 }
 
-/* The rotation half of the spike test, exactly: the last step (prev -> last)
-** again, scaled to r = dt / dt0, and the angle from that prediction to R
-** over bound_rad. */
-static int rot_off_exact(const struct skc_pose_track *tr, double r, const double R[9],
-                         double bound_rad)
+void skc_pose_predict_rotation(const struct skc_pose_track *tr, double r, double Rpred[9])
 {
-    double dR[9], q[4], Rstep[9], Rpred[9], E[9];
+    double dR[9], q[4], Rstep[9];
     skc_mat3_tmul(tr->prev_R, tr->last_R, dR);
     skc_matrix_to_quat(dR, q);
     double half = acos(q[0] > 1.0 ? 1.0 : q[0]), sh = sin(half);
@@ -389,8 +428,17 @@ static int rot_off_exact(const struct skc_pose_track *tr, double r, const double
             axis[i] = q[1 + i] / sh;
     skc_axis_angle_to_matrix(axis, 2.0 * half * r, Rstep);
     skc_mat3_mul(tr->last_R, Rstep, Rpred);
+}
+
+/* The rotation half of the spike test, exactly: the angle from the
+** prediction to R over bound_rad. */
+static int rot_off_exact(const struct skc_pose_track *tr, double r, const double R[9],
+                         double bound_rad)
+{
+    double Rpred[9], E[9];
+    skc_pose_predict_rotation(tr, r, Rpred);
     skc_mat3_tmul(Rpred, R, E);
-    return angle_of(E) > bound_rad;
+    return skc_pose_angle(E) > bound_rad;
 }
 
 /* The same decision, cheaply where it is clear. For rotations A, B at angle
@@ -435,14 +483,13 @@ static int rot_clear(const struct skc_pose_track *tr, double r, const double R[9
 }
 
 /* The spike test (see the top of this file) of p at time_s, from predict()'s
-** uses, pred and r; counts the run in tr. */
+** uses, pred and r; counts a refused one's run in tr (an accepted sample
+** ends the run: skc_pose_commit). */
 static int is_spike(struct skc_pose_track *tr, double time_s, const struct skc_pose *p, int uses,
                     const double pred[3], double r)
 {
-    if (!(uses & PRED_EVEN)) {
-        tr->spikes = 0;
+    if (!(uses & PRED_EVEN))
         return 0;
-    }
     double dt = time_s - tr->last_time_s, dt0 = tr->last_time_s - tr->prev_time_s;
     int spike;
 #if SKC_POSE_FLOAT
@@ -465,16 +512,15 @@ static int is_spike(struct skc_pose_track *tr, double time_s, const struct skc_p
         spike = !dist_le(p->t, pred, bound) ||
                 (!rot_clear(tr, r, p->R, (tier)bound_rad) && rot_off_exact(tr, r, p->R, bound_rad));
     }
-    if (!spike || tr->spikes >= SKC_SPIKE_RUN) {
-        tr->spikes = 0;
+    if (!spike || tr->spikes >= SKC_SPIKE_RUN)
         return 0;
-    }
     tr->spikes++;
     return 1;
 }
 
-enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc_sample *s,
-                                     struct skc_pose *out, enum skc_pose_reason *reason)
+enum skc_pose_verdict skc_pose_judge(struct skc_pose_track *tr, const struct skc_sample *s,
+                                     struct skc_pose *out, enum skc_pose_reason *reason,
+                                     struct skc_pose_accept *acc)
 {
     if (!all_finite(s->t_m, 3)) {
         *reason = SKC_POSE_NONFINITE;
@@ -494,14 +540,14 @@ enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc
     }
     double mirror[3] = {-s->t_m[0], -s->t_m[1], -s->t_m[2]};
     enum skc_pose_verdict v = SKC_POSE_ACCEPT;
-    double pred[3], pr = 0.0;
+    double pred[3], pr = 0.0, pending_since = 0.0;
     int uses = tr->have ? predict(tr, s->time_s, pred, &pr) : 0; /* none without stamps */
     if (!tr->have) {
         for (int i = 0; i < 3; i++)
             out->t[i] = s->t_m[i];
     } else {
         double dt = timed && !nan_bits(tr->last_time_s) ? s->time_s - tr->last_time_s : 0.0;
-        double bound = 0.0; /* reach_in(tr, dt), when needed */
+        double bound = 0.0; /* skc_pose_reach(tr, dt), when needed */
         int have_bound = 0;
         /* Which of t and -t the sensor is at: the one that continues the
         ** track's course, nearer to the constant-velocity prediction where
@@ -533,17 +579,18 @@ enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc
         } else {
             /* A jump. Several in a row that agree: the sensor is over there. */
             double pdt = timed && tr->pending > 0 ? s->time_s - tr->pending_time_s : 0.0;
-            int agrees = tr->pending > 0 && dist_le(s->t_m, tr->pending_t, reach_in(NULL, pdt));
-            tr->pending = agrees ? tr->pending + 1 : 1;
-            if (tr->pending == 1)
-                tr->pending_since_s = s->time_s;
-            tr->pending_time_s = s->time_s;
-            for (int i = 0; i < 3; i++)
-                tr->pending_t[i] = s->t_m[i];
-            int settled = timed ? tr->pending >= SKC_REACQUIRE_SAMPLES &&
-                                      s->time_s - tr->pending_since_s >= SKC_REACQUIRE_S
-                                : tr->pending >= 6 * SKC_REACQUIRE_SAMPLES;
+            int agrees = tr->pending > 0 && dist_le(s->t_m, tr->pending_t, skc_pose_reach(NULL, pdt));
+            unsigned pending = agrees ? tr->pending + 1 : 1;
+            pending_since = pending == 1 ? s->time_s : tr->pending_since_s;
+            int settled = timed ? pending >= SKC_REACQUIRE_SAMPLES &&
+                                      s->time_s - pending_since >= SKC_REACQUIRE_S
+                                : pending >= 6 * SKC_REACQUIRE_SAMPLES;
             if (!settled) {
+                tr->pending = pending;
+                tr->pending_since_s = pending_since;
+                tr->pending_time_s = s->time_s;
+                for (int i = 0; i < 3; i++)
+                    tr->pending_t[i] = s->t_m[i];
                 *reason = SKC_POSE_JUMP;
                 return SKC_POSE_REJECT;
             }
@@ -553,36 +600,73 @@ enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc
             *reason = SKC_POSE_REACQUIRED;
         }
     }
-    if (tr->have && timed && !nan_bits(tr->last_time_s) &&
-        !(v == SKC_POSE_CORRECT && *reason == SKC_POSE_REACQUIRED)) {
-        if (is_spike(tr, s->time_s, out, uses, pred, pr)) {
-            *reason = SKC_POSE_SPIKE;
-            return SKC_POSE_REJECT;
-        }
+    int reacquired = v == SKC_POSE_CORRECT && *reason == SKC_POSE_REACQUIRED;
+    int tested = tr->have && timed && !nan_bits(tr->last_time_s) && !reacquired;
+    if (tested && is_spike(tr, s->time_s, out, uses, pred, pr)) {
+        *reason = SKC_POSE_SPIKE;
+        return SKC_POSE_REJECT;
     }
+    acc->time_s = s->time_s;
+    acc->pending_since_s = pending_since;
+    acc->verdict = v;
+    acc->reason = v == SKC_POSE_CORRECT ? *reason : SKC_POSE_REASONS;
+    acc->spike_tested = tested;
+    return v;
+}
+
+void skc_pose_commit(struct skc_pose_track *restrict tr, const struct skc_pose_accept *acc,
+                     const struct skc_pose *restrict out)
+{
+    int timed = !nan_bits(acc->time_s);
+    int reacquired = acc->verdict == SKC_POSE_CORRECT && acc->reason == SKC_POSE_REACQUIRED;
+    if (reacquired) { /* the jumps it ends, as a refused one would have left them */
+        tr->pending_since_s = acc->pending_since_s;
+        tr->pending_time_s = acc->time_s;
+        for (int i = 0; i < 3; i++)
+            tr->pending_t[i] = out->t[i];
+    }
+    if (acc->spike_tested)
+        tr->spikes = 0;
     /* the speed the next sample starts from; over intervals too short to
     ** measure it (repeated stamps) the last estimate stands; across a gap
     ** (a dropout, out of range) it is unknown */
-    double sdt = timed && tr->have && !nan_bits(tr->last_time_s) ? s->time_s - tr->last_time_s : 0.0;
-    if ((v == SKC_POSE_CORRECT && *reason == SKC_POSE_REACQUIRED) || sdt > SKC_SPIKE_GAP_S) {
+    double sdt = timed && tr->have && !nan_bits(tr->last_time_s) ? acc->time_s - tr->last_time_s
+                                                                : 0.0;
+    if (reacquired || sdt > SKC_SPIKE_GAP_S) {
         tr->have_speed = 0;
     } else if (sdt >= SKC_SPEED_MIN_DT_S) {
-        double sp = sqrt(sq3(out->t, tr->last_t)) / sdt;
-        tr->speed_m_s = sp < SKC_MAX_SPEED_M_S ? sp : SKC_MAX_SPEED_M_S;
+        /* over this step (out->t - last_t over sdt): the step the track
+        ** keeps as last and prev below, so worked out when needed */
+        tr->speed_m_s = (double)NAN;
         tr->have_speed = 1;
+    } else if (tr->have_speed && nan_bits(tr->speed_m_s)) {
+        tr->speed_m_s = step_speed(tr); /* the step it was over is about to go */
     }
+    /* element by element: a freestanding build's memcpy goes byte by byte */
     if (tr->have) {
-        memcpy(tr->prev_t, tr->last_t, sizeof tr->prev_t);
-        memcpy(tr->prev_R, tr->last_R, sizeof tr->prev_R);
+        for (int i = 0; i < 3; i++)
+            tr->prev_t[i] = tr->last_t[i];
+        for (int i = 0; i < 9; i++)
+            tr->prev_R[i] = tr->last_R[i];
         tr->prev_time_s = tr->last_time_s;
         tr->have2 = 1;
     }
-    memcpy(tr->last_R, out->R, sizeof tr->last_R);
+    for (int i = 0; i < 9; i++)
+        tr->last_R[i] = out->R[i];
     tr->have = 1;
     tr->pending = 0;
-    tr->flipped = v == SKC_POSE_CORRECT && *reason == SKC_POSE_HEMISPHERE;
+    tr->flipped = acc->verdict == SKC_POSE_CORRECT && acc->reason == SKC_POSE_HEMISPHERE;
     for (int i = 0; i < 3; i++)
         tr->last_t[i] = out->t[i];
-    tr->last_time_s = timed ? s->time_s : tr->last_time_s;
+    tr->last_time_s = timed ? acc->time_s : tr->last_time_s;
+}
+
+enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc_sample *s,
+                                     struct skc_pose *out, enum skc_pose_reason *reason)
+{
+    struct skc_pose_accept acc;
+    enum skc_pose_verdict v = skc_pose_judge(tr, s, out, reason, &acc);
+    if (v != SKC_POSE_REJECT)
+        skc_pose_commit(tr, &acc, out);
     return v;
 }

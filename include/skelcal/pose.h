@@ -55,7 +55,9 @@ struct skc_pose_track {
     double last_R[9], prev_R[9];
     unsigned spikes;       /* consecutive spikes refused */
     int have_speed;        /* speed_m_s is measured */
-    double speed_m_s;      /* between the last two accepted samples */
+    double speed_m_s;      /* between the last two accepted samples (NaN: over
+                           ** prev_t -> last_t, not worked out yet:
+                           ** skc_pose_speed) */
 };
 
 /* Outcome of skc_pose_check. */
@@ -89,5 +91,41 @@ void skc_pose_track_init(struct skc_pose_track *tr);
 ** and the spike test, and the speed bound uses only the slack. */
 enum skc_pose_verdict skc_pose_check(struct skc_pose_track *tr, const struct skc_sample *s,
                                      struct skc_pose *out, enum skc_pose_reason *reason);
+
+/* skc_pose_check in two halves, for a caller that may still refuse an
+** accepted sample (the joints: src/calib.c) without saving the track to
+** put it back. skc_pose_judge decides; a refusal changes tr at once (the
+** runs of jumps and spikes it counts), an acceptance leaves tr as it was
+** and fills *acc; skc_pose_commit(tr, acc, out) then takes the accepted
+** sample into the track, as skc_pose_check does. A caller may make an
+** accepted sample CORRECT / SKC_POSE_HEMISPHERE before committing it (a
+** first sample it unflipped itself). */
+struct skc_pose_accept {
+    double time_s;
+    double pending_since_s;        /* SKC_POSE_REACQUIRED: the jumps' start */
+    enum skc_pose_verdict verdict; /* ACCEPT or CORRECT */
+    enum skc_pose_reason reason;   /* CORRECT: why */
+    int spike_tested;              /* the spike test ran (and its run ends) */
+};
+enum skc_pose_verdict skc_pose_judge(struct skc_pose_track *tr, const struct skc_sample *s,
+                                     struct skc_pose *out, enum skc_pose_reason *reason,
+                                     struct skc_pose_accept *acc);
+void skc_pose_commit(struct skc_pose_track *restrict tr, const struct skc_pose_accept *acc,
+                     const struct skc_pose *restrict out);
+
+/* The check's exact parts, which its reference (tools/bench/pose_ref.h)
+** shares. skc_pose_matrix_rotation: 1 when M is orthonormal within
+** SKC_ORTHO_TOL with a positive determinant, R then the rotation it is
+** re-orthonormalised to; 0 when it is not a rotation. skc_pose_reach: how far
+** a sensor can get in dt s (config.h) from tr's speed (tr NULL: none).
+** skc_pose_predict_rotation: the last step of tr (prev_R -> last_R) again,
+** scaled to r = dt / dt0, applied to last_R. skc_pose_angle: the rotation
+** angle (rad) of R, by the acos of its trace. */
+int skc_pose_matrix_rotation(const double M[9], double R[9]);
+/* The track's speed (m/s) as the reach uses it; NaN when it has none. */
+double skc_pose_speed(const struct skc_pose_track *tr);
+double skc_pose_reach(const struct skc_pose_track *tr, double dt);
+void skc_pose_predict_rotation(const struct skc_pose_track *tr, double r, double Rpred[9]);
+double skc_pose_angle(const double R[9]);
 
 #endif
