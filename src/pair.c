@@ -12,6 +12,7 @@
 #include "skelcal/pair.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 #include "skelcal/config.h"
@@ -221,39 +222,163 @@ AVX2 static void add_one_avx2(struct skc_pair *p, const struct skc_pose *a,
     avx2_terms(p, a, &B);
 }
 
-/* 1 while the AVX2 kernel is in use: looked up once, before main, so that
-** each update only reads it. */
-static int use_avx2;
+/* Eight doubles an instruction where the CPU has AVX-512F. A frame's terms
+** are sums over the rows k = 0, 1, 2 of R and d of X_k * Y_k, added in that
+** order, products rounded before the sums as everywhere here, in three
+** vectors laid out as the accumulators are in memory:
+**     Z0 -> A[3..10]   -m00 -m01 -m02 (1,1)+1 (1,2)+0 -m10 -m11 -m12
+**     Z1 -> A[11..18]  (2,2)+1 -m20 -m21 -m22 (3,3)+1 (3,4)+0 (3,5)+0 (4,4)+1
+**     Z2 -> b[0..5], dd   ba0 ba1 ba2 -bb0 -bb1 -bb2 |d|^2
+** so that each is one load, add and store. -m_ij is summed from Ra (-Rb):
+** negation is exact and round-to-nearest symmetric, so the sum is -(m_ij)
+** to the bit and A + (-m) is A - m. A constant lane is 1 * 1 for k = 0 and
+** 0 * (-0) after, which sums to exactly 1, or -0 throughout, which leaves
+** its accumulator as it is (a -0 one too). b's part (the Y_k and -R_b's
+** rows) is the same for every pair of a row. No FMA: the target has it, but
+** ISO C mode (-std=c11) does not contract, and the tests check the bits. */
+#define AVX512 __attribute__((target("avx512f")))
+#define AVX512_INLINE __attribute__((target("avx512f"), always_inline)) static inline
+
+struct avx512_b {
+    __m512d y0[3], y1[3], t2[3]; /* Y0_k, Y1_k; -Rb's row k in lanes 3..5 of X2_k */
+    __m512d tb;                  /* (Rb[8], t) */
+};
+
+/* Four doubles from p into lanes 0-3, zeros above. Plain 4-wide loads, and
+** whole-vector loads and stores of the accumulators below, since a masked
+** one that follows a store to its bytes waits for the store to retire. */
+AVX512_INLINE __m512d ld4(const double *p)
+{
+    return _mm512_zextpd256_pd512(_mm256_loadu_pd(p));
+}
+
+AVX512_INLINE __m512d neg512(__m512d x)
+{
+    return _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(x),
+                                                _mm512_set1_epi64((long long)0x8000000000000000ull)));
+}
+
+AVX512_INLINE void avx512_b_load(struct avx512_b *B, const struct skc_pose *b)
+{
+    const __m512d one = _mm512_set1_pd(1.0);
+    /* lane 4 of -Rb's row is -0: the permutations take it where -0 is wanted */
+    const __m512i i0 = _mm512_setr_epi64(0, 1, 2, 4, 4, 0, 1, 2);
+    const __m512i i1 = _mm512_setr_epi64(4, 0, 1, 2, 4, 4, 4, 4);
+    const __m512i i2 = _mm512_setr_epi64(0, 0, 0, 0, 1, 2, 0, 0);
+#pragma GCC unroll 3
+    for (int k = 0; k < 3; k++) {
+        const __m512d nrb = neg512(ld4(b->R + 3 * k)); /* lane 3 is the next row's */
+        B->y0[k] = _mm512_permutexvar_pd(i0, nrb);
+        B->y1[k] = _mm512_permutexvar_pd(i1, nrb);
+        B->t2[k] = _mm512_maskz_permutexvar_pd(0x38, i2, nrb);
+    }
+    B->y0[0] = _mm512_mask_mov_pd(B->y0[0], 0x08, one);
+    B->y1[0] = _mm512_mask_mov_pd(B->y1[0], 0x91, one);
+    B->tb = ld4(b->R + 8);
+}
+
+AVX512_INLINE void avx512_terms(struct skc_pair *p, const struct skc_pose *a,
+                                const struct avx512_b *B)
+{
+    /* X0_k: Ra[3k] in lanes 0-2, Ra[3k+1] in 5-7; X1_k: Ra[3k+2] in 1-3;
+    ** the constant lanes 1 for k = 0, 0 after */
+    const __m512i i0 = _mm512_setr_epi64(0, 0, 0, 0, 0, 1, 1, 1);
+    const __m512i i1 = _mm512_setr_epi64(0, 2, 2, 2, 0, 0, 0, 0);
+    const __m512i i2 = _mm512_setr_epi64(0, 1, 2, 0, 0, 0, 0, 0);
+    const __m512d c0 = _mm512_setr_pd(0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0);
+    const __m512d c1 = _mm512_setr_pd(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0);
+    const __m512d zero = _mm512_setzero_pd();
+    /* lanes 1-3: d = t_b - t_a (lane 0 R[8]'s difference, unused) */
+    const __m512d d = _mm512_sub_pd(B->tb, ld4(a->R + 8));
+    __m512d z0 = zero, z1 = zero, z2 = zero;
+#pragma GCC unroll 3
+    for (int k = 0; k < 3; k++) {
+        const __m512d ra = ld4(a->R + 3 * k);
+        const __m512d dk = _mm512_permutexvar_pd(_mm512_set1_epi64(k + 1), d);
+        const __m512d x0 = _mm512_mask_permutexvar_pd(k ? zero : c0, 0xE7, i0, ra);
+        const __m512d x1 = _mm512_mask_permutexvar_pd(k ? zero : c1, 0x0E, i1, ra);
+        const __m512d x2 = _mm512_mask_permutexvar_pd(_mm512_mask_mov_pd(B->t2[k], 0x40, dk), 0x07,
+                                                      i2, ra);
+        const __m512d p0 = _mm512_mul_pd(x0, B->y0[k]), p1 = _mm512_mul_pd(x1, B->y1[k]);
+        const __m512d p2 = _mm512_mul_pd(x2, dk);
+        z0 = k ? _mm512_add_pd(z0, p0) : p0;
+        z1 = k ? _mm512_add_pd(z1, p1) : p1;
+        z2 = k ? _mm512_add_pd(z2, p2) : p2;
+    }
+    double *A = p->A, *bv = p->b;
+    _mm512_storeu_pd(A + 3, _mm512_add_pd(_mm512_loadu_pd(A + 3), z0));
+    _mm512_storeu_pd(A + 11, _mm512_add_pd(_mm512_loadu_pd(A + 11), z1));
+    /* b, dd and n in one vector: lanes 0-6 added, n's lane counted */
+    __m512d v = _mm512_loadu_pd(bv);
+    v = _mm512_mask_add_pd(v, 0x7F, v, z2);
+    v = _mm512_castsi512_pd(
+        _mm512_mask_add_epi64(_mm512_castpd_si512(v), 0x80, _mm512_castpd_si512(v), _mm512_set1_epi64(1)));
+    _mm512_storeu_pd(bv, v);
+    A[PK(0, 0)] += 1.0;
+    A[PK(5, 5)] += 1.0;
+}
+
+_Static_assert(offsetof(struct skc_pair, dd) == offsetof(struct skc_pair, b) + 6 * sizeof(double) &&
+                   offsetof(struct skc_pair, n) == offsetof(struct skc_pair, dd) + sizeof(double) &&
+                   sizeof(uint64_t) == sizeof(double),
+               "b, dd and n follow each other: the AVX-512 kernel updates them in one vector");
+
+AVX512 static void add_row_avx512(struct skc_pair *row, const struct skc_pose *a, uint64_t mask,
+                                  int count, const struct skc_pose *b)
+{
+    struct avx512_b B;
+    avx512_b_load(&B, b);
+    uint64_t todo = count >= 64 ? mask : mask & (((uint64_t)1 << count) - 1);
+    for (; todo; todo &= todo - 1) {
+        const int i = __builtin_ctzll(todo);
+        avx512_terms(&row[i], &a[i], &B);
+    }
+}
+
+AVX512 static void add_one_avx512(struct skc_pair *p, const struct skc_pose *a,
+                                  const struct skc_pose *b)
+{
+    struct avx512_b B;
+    avx512_b_load(&B, b);
+    avx512_terms(p, a, &B);
+}
+
+/* The kernel in use, by its lanes (2 the portable one, 4 AVX2, 8 AVX-512F):
+** looked up once, before main, so that each update only reads it. */
+static int widest_lanes, lanes = 2;
 
 __attribute__((constructor)) static void pick_kernel(void)
 {
     __builtin_cpu_init();
-    use_avx2 = __builtin_cpu_supports("avx2") ? 1 : 0;
-}
-
-static inline int avx2(void)
-{
-    return use_avx2;
+    widest_lanes = __builtin_cpu_supports("avx512f") ? 8 : __builtin_cpu_supports("avx2") ? 4 : 2;
+    lanes = widest_lanes;
 }
 #endif
 
-int skc_pair_kernel(int widest)
+int skc_pair_kernel(int most)
 {
 #ifdef PAIR_AVX2
     pick_kernel();
-    if (!widest)
-        use_avx2 = 0;
-    return avx2() ? 4 : 2;
+    lanes = most >= 8 && widest_lanes >= 8 ? 8 : most >= 4 && widest_lanes >= 4 ? 4 : 2;
+    return lanes;
 #else
-    (void)widest;
+    (void)most;
+#if defined(__GNUC__) && !defined(SKC_PAIR_SCALAR)
+    return 2;
+#else
     return 1;
+#endif
 #endif
 }
 
 void skc_pair_add(struct skc_pair *p, const struct skc_pose *a, const struct skc_pose *b)
 {
 #ifdef PAIR_AVX2
-    if (avx2()) {
+    if (lanes == 8) {
+        add_one_avx512(p, a, b);
+        return;
+    }
+    if (lanes == 4) {
         add_one_avx2(p, a, b);
         return;
     }
@@ -266,7 +391,11 @@ void skc_pair_add_row(struct skc_pair *row, const struct skc_pose *a, uint64_t m
                       const struct skc_pose *b)
 {
 #ifdef PAIR_AVX2
-    if (avx2()) {
+    if (lanes == 8) {
+        add_row_avx512(row, a, mask, count, b);
+        return;
+    }
+    if (lanes == 4) {
         add_row_avx2(row, a, mask, count, b);
         return;
     }

@@ -42,10 +42,13 @@ void skc_pair_add_row(struct skc_pair *row, const struct skc_pose *a, uint64_t m
                       const struct skc_pose *b);
 
 /* The kernel skc_pair_add and skc_pair_add_row use, for tests and
-** benchmarks: widest != 0 the widest this CPU runs (x86-64 with AVX2: 4
-** doubles an instruction), 0 the portable one. Returns the lanes in use
-** (1 scalar, 2, 4). Every kernel gives the same doubles to the last bit. */
-int skc_pair_kernel(int widest);
+** benchmarks: the widest this CPU runs of at most `most` doubles an
+** instruction (x86-64: 8 with AVX-512F, 4 with AVX2; SKC_PAIR_WIDEST the
+** widest there is, the default), the portable one below that. Returns the
+** lanes in use (1 scalar, 2, 4, 8). Every kernel gives the same doubles to
+** the last bit. */
+#define SKC_PAIR_WIDEST 64
+int skc_pair_kernel(int most);
 
 /* dst += src; dst -= src (window = running sum minus an older running sum). */
 void skc_pair_merge(struct skc_pair *dst, const struct skc_pair *src);

@@ -324,17 +324,19 @@ static void grid_pose(struct skc_sim_rng *r, struct skc_pose *p)
         p->t[i] = 0.25 * (double)((int)(skc_sim_rng_next(r) % 3) - 1);
 }
 
-/* Every kernel this CPU runs (skc_pair_kernel), single and row updates, on
-** random and on grid poses: each sum the definition's double to the bit. */
+/* Every kernel this CPU runs (skc_pair_kernel: the portable one, AVX2,
+** AVX-512F), single and row updates, on random and on grid poses: each sum
+** the definition's double to the bit. */
 static void test_every_kernel_is_the_definition_to_the_bit(void **state)
 {
     (void)state;
-    enum { S = 40, FRAMES = 3000 };
-    static struct skc_pair one[2][S], row[2][S], ref[S];
+    enum { S = 40, FRAMES = 3000, KERNELS = 3 };
+    static const int most[KERNELS] = {0, 4, 8};
+    static struct skc_pair one[KERNELS][S], row[KERNELS][S], ref[S];
     struct skc_pose pose[S + 1];
-    int lanes[2];
-    for (int w = 0; w < 2; w++) {
-        lanes[w] = skc_pair_kernel(w);
+    int lanes[KERNELS];
+    for (int w = 0; w < KERNELS; w++) {
+        lanes[w] = skc_pair_kernel(most[w]);
         struct skc_sim_rng r;
         skc_sim_rng_seed(&r, 15, 9, 0);
         for (int i = 0; i < S; i++) {
@@ -362,10 +364,53 @@ static void test_every_kernel_is_the_definition_to_the_bit(void **state)
             assert_pairs_identical(&row[w][i], &ref[i]);
         }
     }
-    skc_pair_kernel(1);
-    assert_true(lanes[0] >= 1 && lanes[1] >= lanes[0]);
-    print_message("pair kernels: %d and %d lanes\n", lanes[0], lanes[1]);
+    skc_pair_kernel(SKC_PAIR_WIDEST);
+    assert_true(lanes[0] >= 1 && lanes[1] >= lanes[0] && lanes[2] >= lanes[1]);
+    print_message("pair kernels: %d, %d and %d lanes\n", lanes[0], lanes[1], lanes[2]);
     assert_true(ref[0].n > 0 && ref[S - 1].n > FRAMES / 10);
+}
+
+/* Accumulators that start at -0 (a checkpoint may hold them so: -0 == 0
+** passes skc_pair_plausible) and at large values: every kernel gives the
+** definition's doubles where a frame adds something and leaves the rest,
+** the diagonal blocks' zeros, as they were (-0 stays -0, where the
+** definition's + 0.0 would make it +0); the counter carries past 2^32. */
+static void test_every_kernel_keeps_what_a_frame_does_not_touch(void **state)
+{
+    (void)state;
+    static const int most[3] = {0, 4, 8};
+    struct skc_sim_rng r;
+    skc_sim_rng_seed(&r, 15, 10, 0);
+    struct skc_pose pose[3];
+    for (int i = 0; i < 3; i++)
+        random_pose(&r, &pose[i]);
+    struct skc_pair start;
+    for (int i = 0; i < 21; i++)
+        start.A[i] = i % 3 ? -0.0 : 1e300;
+    for (int i = 0; i < 6; i++)
+        start.b[i] = i % 2 ? -0.0 : 1e300;
+    start.dd = -0.0;
+    start.n = ((uint64_t)1 << 32) - 1;
+    struct skc_pair ref = start;
+    reference_add(&ref, &pose[0], &pose[2]);
+    for (int i = 0; i < 6; i++)
+        for (int j = i + 1; j < 6; j++)
+            if ((i < 3) == (j < 3)) {
+                int k = skc_pair_packed_index(i, j);
+                ref.A[k] = start.A[k];
+            }
+    for (int w = 0; w < 3; w++) {
+        skc_pair_kernel(most[w]);
+        struct skc_pair one = start, row[2] = {start, start};
+        skc_pair_add(&one, &pose[0], &pose[2]);
+        skc_pair_add_row(row, pose, 1, 2, &pose[2]);
+        assert_pairs_identical(&one, &ref);
+        assert_pairs_identical(&row[0], &ref);
+        assert_pairs_identical(&row[1], &start);
+        assert_true(signbit(one.A[skc_pair_packed_index(1, 2)]));
+        assert_true(one.n == (uint64_t)1 << 32);
+    }
+    skc_pair_kernel(SKC_PAIR_WIDEST);
 }
 
 int main(void)
@@ -379,6 +424,7 @@ int main(void)
         cmocka_unit_test(test_update_is_the_definition_to_the_bit),
         cmocka_unit_test(test_row_update_equals_single_updates),
         cmocka_unit_test(test_every_kernel_is_the_definition_to_the_bit),
+        cmocka_unit_test(test_every_kernel_keeps_what_a_frame_does_not_touch),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

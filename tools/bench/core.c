@@ -189,15 +189,15 @@ int main(void)
     double ns = 1e9, ns_def = 1e9, ns_blas = 1e9;
     blas_lib = have_ob ? &ob : &sys;
     /* both kernels in the same run (the same doubles; skelcal/pair.h) */
-    int lanes = skc_pair_kernel(1), lanes0 = skc_pair_kernel(0);
+    int lanes = skc_pair_kernel(SKC_PAIR_WIDEST), lanes0 = skc_pair_kernel(0);
     double ns0 = 1e9;
-    skc_pair_kernel(1);
+    skc_pair_kernel(SKC_PAIR_WIDEST);
     for (int rep = 0; rep < 3; rep++) {
         ns = fmin(ns, bench_update(skc_pair_add, pr, 20000000));
         if (lanes != lanes0) {
             skc_pair_kernel(0);
             ns0 = fmin(ns0, bench_update(skc_pair_add, pr, 20000000));
-            skc_pair_kernel(1);
+            skc_pair_kernel(SKC_PAIR_WIDEST);
         }
         ns_def = fmin(ns_def, bench_update(definition_add, pr, 5000000));
         ns_blas = fmin(ns_blas, bench_update(blas_add, pr_blas, 1000000));
@@ -285,7 +285,7 @@ int main(void)
         us_frame = fmin(us_frame, (skc_measure_now_s() - t0) / FR * 1e6);
         /* the pair loop alone, as skc_calib_add_frame runs it, each kernel */
         for (int w = lanes != lanes0 ? 0 : 1; w <= 1; w++) {
-            skc_pair_kernel(w);
+            skc_pair_kernel(w ? SKC_PAIR_WIDEST : 0);
             t0 = skc_measure_now_s();
             for (int k = 0; k < FR; k++)
                 for (int jj = 1; jj < m; jj++)
