@@ -7,6 +7,7 @@
 
 #include <lapacke.h>
 
+#include "bench/pair_ref.h"
 #include "skelcal/joint.h"
 #include "skelcal/pair.h"
 #include "sim/rng.h"
@@ -207,13 +208,7 @@ static void test_ill_conditioned_still_agrees(void **state)
 static void reference_add(struct skc_pair *p, const struct skc_pose *a, const struct skc_pose *b)
 {
     double Q[3][6], d[3];
-    for (int k = 0; k < 3; k++) {
-        for (int j = 0; j < 3; j++) {
-            Q[k][j] = a->R[3 * k + j];
-            Q[k][3 + j] = -b->R[3 * k + j];
-        }
-        d[k] = b->t[k] - a->t[k];
-    }
+    skc_pair_ref_frame(a, b, Q, d);
     for (int i = 0; i < 6; i++)
         for (int j = i; j < 6; j++) {
             double s = 0.0;

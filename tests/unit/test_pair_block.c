@@ -153,6 +153,46 @@ static void test_hour_noisy(void **state)
 
 /* The calibrator's sums (whichever path this build compiled) against
 ** skc_pair_add on the poses it accepted, both modes. */
+/* The largest difference per frame between the calibrator's sums and the
+** reference's, pair by pair (their frame counts must be the same). */
+static double sums_gap(const struct skc_pair *got, const struct skc_pair *ref, int np)
+{
+    double worst = 0.0;
+    for (int k = 0; k < np; k++) {
+        const struct skc_pair *p = &got[k];
+        assert_int_equal(p->n, ref[k].n);
+        double n = (double)ref[k].n;
+        for (int q = 0; q < 21; q++)
+            worst = fmax(worst, fabs(p->A[q] - ref[k].A[q]) / (n + 1.0));
+        for (int q = 0; q < 6; q++)
+            worst = fmax(worst, fabs(p->b[q] - ref[k].b[q]) / (n + 1.0));
+        worst = fmax(worst, fabs(p->dd - ref[k].dd) / (n + 1.0));
+    }
+    return worst;
+}
+
+/* The calibrator on s's bodies (m of them): named, and the hierarchy
+** given (s's parents) or inferred from body 0. */
+static void calib_start(struct skc_calib *c, const struct synth *s, int m, enum skc_hier_mode mode)
+{
+    skc_calib_init(c, mode);
+    synth_name_all(c, m);
+    if (mode == SKC_HIER_INFER)
+        assert_int_equal(skc_calib_set_root(c, 0), SKC_OK);
+    else
+        for (int b = 1; b < m; b++)
+            assert_int_equal(skc_calib_set_parent(c, b, s->parent[b]), SKC_OK);
+}
+
+/* Frame f of s at 240 Hz, every one of its m sensors present. */
+static void synth_frame(struct synth *s, long f, int m, struct skc_frame *fr)
+{
+    double t = (double)f / 240.0;
+    synth_samples(s, t, fr->sample);
+    fr->time_s = t;
+    fr->present = ((uint64_t)1 << m) - 1;
+}
+
 static struct skc_calib cal;
 static void calib_against_double(enum skc_hier_mode mode)
 {
@@ -160,13 +200,7 @@ static void calib_against_double(enum skc_hier_mode mode)
     struct synth s;
     synth_init(&s, M, 8);
     s.noise_pos_m = 0.0005;
-    skc_calib_init(&cal, mode);
-    synth_name_all(&cal, M);
-    if (mode == SKC_HIER_INFER)
-        assert_int_equal(skc_calib_set_root(&cal, 0), SKC_OK);
-    if (mode == SKC_HIER_GIVEN)
-        for (int b = 1; b < M; b++)
-            assert_int_equal(skc_calib_set_parent(&cal, b, s.parent[b]), SKC_OK);
+    calib_start(&cal, &s, M, mode);
     struct skc_pair ref[NP];
     for (int k = 0; k < NP; k++)
         skc_pair_reset(&ref[k]);
@@ -174,10 +208,7 @@ static void calib_against_double(enum skc_hier_mode mode)
     memset(&fr, 0, sizeof fr);
     const long nf = 3000;
     for (long f = 0; f < nf; f++) {
-        double t = (double)f / 240.0;
-        synth_samples(&s, t, fr.sample);
-        fr.time_s = t;
-        fr.present = (one << M) - 1;
+        synth_frame(&s, f, M, &fr);
         if (f % 101 == 50)
             fr.present &= ~(one << 2);
         assert_int_equal(skc_calib_add_frame(&cal, &fr), SKC_OK);
@@ -190,17 +221,7 @@ static void calib_against_double(enum skc_hier_mode mode)
             }
     }
     assert_int_equal(skc_calib_solve(&cal), SKC_OK);
-    double worst = 0.0;
-    for (int k = 0; k < NP; k++) {
-        const struct skc_pair *p = &cal.pair[k];
-        assert_int_equal(p->n, ref[k].n);
-        double n = (double)ref[k].n;
-        for (int q = 0; q < 21; q++)
-            worst = fmax(worst, fabs(p->A[q] - ref[k].A[q]) / (n + 1.0));
-        for (int q = 0; q < 6; q++)
-            worst = fmax(worst, fabs(p->b[q] - ref[k].b[q]) / (n + 1.0));
-        worst = fmax(worst, fabs(p->dd - ref[k].dd) / (n + 1.0));
-    }
+    double worst = sums_gap(cal.pair, ref, NP);
 #if SKC_PAIR_FLOAT_BLOCK
     assert_true(worst > 0.0 && worst <= 4e-6); /* float blocks, within their bound */
 #else
@@ -255,10 +276,7 @@ static void test_held_out_frames(void **state)
     double cn = sqrt(cb[0] * cb[0] + cb[1] * cb[1] + cb[2] * cb[2]), th = 3.0 * M_PI / 180.0;
     const double turn[4] = {cos(th / 2), sin(th / 2) * cb[0] / cn, sin(th / 2) * cb[1] / cn,
                             sin(th / 2) * cb[2] / cn};
-    skc_calib_init(&cal, SKC_HIER_GIVEN);
-    synth_name_all(&cal, HM);
-    for (int b = 1; b < HM; b++)
-        assert_int_equal(skc_calib_set_parent(&cal, b, s.parent[b]), SKC_OK);
+    calib_start(&cal, &s, HM, SKC_HIER_GIVEN);
     static struct skc_pair ref[HP];
     for (int k = 0; k < HP; k++)
         skc_pair_reset(&ref[k]);
@@ -266,10 +284,7 @@ static void test_held_out_frames(void **state)
     memset(&fr, 0, sizeof fr);
     uint64_t held = 0;
     for (long f = 0; f < 7200; f++) {
-        double t = (double)f / 240.0;
-        synth_samples(&s, t, fr.sample);
-        fr.time_s = t;
-        fr.present = (one << HM) - 1;
+        synth_frame(&s, f, HM, &fr);
         if (f > 2400 && f % 50 == 0) {
             double *q = fr.sample[body].q, a4[4];
             memcpy(a4, q, sizeof a4);
@@ -300,17 +315,7 @@ static void test_held_out_frames(void **state)
                   (unsigned long long)cal.rejected[SKC_POSE_JUMP],
                   (unsigned long long)cal.rejected[SKC_POSE_SPIKE]);
     assert_true(held >= 50);
-    double worst = 0.0;
-    for (int k = 0; k < HP; k++) {
-        const struct skc_pair *p = &cal.pair[k];
-        assert_int_equal(p->n, ref[k].n);
-        double n = (double)ref[k].n;
-        for (int q = 0; q < 21; q++)
-            worst = fmax(worst, fabs(p->A[q] - ref[k].A[q]) / (n + 1.0));
-        for (int q = 0; q < 6; q++)
-            worst = fmax(worst, fabs(p->b[q] - ref[k].b[q]) / (n + 1.0));
-        worst = fmax(worst, fabs(p->dd - ref[k].dd) / (n + 1.0));
-    }
+    double worst = sums_gap(cal.pair, ref, HP);
     print_message("  sums against skc_pair_add: within %.3g per frame\n", worst);
 #if SKC_PAIR_FLOAT_BLOCK
     assert_true(worst > 0.0 && worst <= 4e-6);
@@ -327,23 +332,17 @@ static struct skc_calib twin;
 static void test_weigh_amortised(void **state)
 {
     (void)state;
-    static const uint64_t one = 1;
     struct synth s;
     synth_init(&s, M, 9);
     s.noise_pos_m = 0.0005;
-    skc_calib_init(&cal, SKC_HIER_INFER);
-    synth_name_all(&cal, M);
-    assert_int_equal(skc_calib_set_root(&cal, 0), SKC_OK);
+    calib_start(&cal, &s, M, SKC_HIER_INFER);
     int swept = 0, sweeps = 0;
     assert_int_equal(skc_calib_weigh(&cal, 0, &swept), SKC_OK);
     assert_int_equal(swept, 0);
     struct skc_frame fr;
     memset(&fr, 0, sizeof fr);
     for (long f = 0; f < 2400; f++) {
-        double t = (double)f / 240.0;
-        synth_samples(&s, t, fr.sample);
-        fr.time_s = t;
-        fr.present = (one << M) - 1;
+        synth_frame(&s, f, M, &fr);
         assert_int_equal(skc_calib_add_frame(&cal, &fr), SKC_OK);
         if (f < 240)
             continue;

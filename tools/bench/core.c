@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "bench/pair_ref.h"
 #include "measure.h"
 #include "sim/rng.h"
 #include "peer.h"
@@ -46,13 +47,7 @@ static void pose_at(int b, int k, struct skc_pose *p)
 static void definition_add(struct skc_pair *p, const struct skc_pose *a, const struct skc_pose *b)
 {
     double Q[3][6], d[3];
-    for (int k = 0; k < 3; k++) {
-        for (int j = 0; j < 3; j++) {
-            Q[k][j] = a->R[3 * k + j];
-            Q[k][3 + j] = -b->R[3 * k + j];
-        }
-        d[k] = b->t[k] - a->t[k];
-    }
+    skc_pair_ref_frame(a, b, Q, d);
     double *A = p->A;
     for (int i = 0; i < 6; i++)
         for (int j = i; j < 6; j++, A++)
@@ -71,14 +66,11 @@ static const struct skc_peer_lib *blas_lib;
 static double blas_A[4][36];
 static void blas_add(struct skc_pair *p, const struct skc_pose *a, const struct skc_pose *b)
 {
-    double Q[18], d[3]; /* column-major 3 x 6 */
-    for (int k = 0; k < 3; k++) {
-        for (int j = 0; j < 3; j++) {
-            Q[3 * j + k] = a->R[3 * k + j];
-            Q[3 * (3 + j) + k] = -b->R[3 * k + j];
-        }
-        d[k] = b->t[k] - a->t[k];
-    }
+    double F[3][6], Q[18], d[3]; /* Q column-major 3 x 6 */
+    skc_pair_ref_frame(a, b, F, d);
+    for (int k = 0; k < 3; k++)
+        for (int j = 0; j < 6; j++)
+            Q[3 * j + k] = F[k][j];
     const int n = 6, three = 3, one = 1;
     const double alpha = 1.0;
     double *A = blas_A[p - pr_blas];
@@ -170,18 +162,11 @@ int main(void)
            "clock: %s\n",
            SKC_MAX_SENSORS, load, skc_measure_clock_name());
     static struct skc_peer_lib sys, ob;
-    char why[512];
-    if (skc_peer_lib_system(&sys) != 0) {
+    int have_ob = skc_peer_libs_open(&sys, &ob, stdout);
+    if (have_ob < 0) {
         fprintf(stderr, "bench_core: the system's LAPACK lacks dgesvd_/dsyev_/dsyrk_/dgemv_\n");
         return 1;
     }
-    int have_ob = skc_peer_lib_openblas(&ob, why, sizeof why) == 0;
-    printf("peers ran on:\n  netlib    LAPACKE_dgesvd; dgesvd_ %s; dsyrk_ %s\n", sys.lapack,
-           sys.blas);
-    if (have_ob)
-        printf("  OpenBLAS  dgesvd_ %s (%s)\n", ob.lapack, ob.detail);
-    else
-        printf("  OpenBLAS  not loaded: %s\n", why);
     printf("\n%-58s %14s %12s\n", "measure", "value", "target");
 
     /* the pair update, best of 3, beside the definition and a BLAS per frame */

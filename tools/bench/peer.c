@@ -129,6 +129,21 @@ int skc_peer_lib_openblas(struct skc_peer_lib *l, char *why, size_t cap)
     return 0;
 }
 
+int skc_peer_libs_open(struct skc_peer_lib *sys, struct skc_peer_lib *ob, FILE *out)
+{
+    char why[512];
+    if (skc_peer_lib_system(sys) != 0)
+        return -1;
+    int have_ob = skc_peer_lib_openblas(ob, why, sizeof why) == 0;
+    fprintf(out, "peers ran on:\n  netlib    LAPACKE_dgesvd; dgesvd_ %s; dsyrk_ %s\n", sys->lapack,
+            sys->blas);
+    if (have_ob)
+        fprintf(out, "  OpenBLAS  dgesvd_ %s (%s)\n", ob->lapack, ob->detail);
+    else
+        fprintf(out, "  OpenBLAS  not loaded: %s\n", why);
+    return have_ob;
+}
+
 /* Grown as needed, kept: a benchmark's scratch, not skelcal's memory. */
 static double *work;
 static int work_len;

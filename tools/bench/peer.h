@@ -19,6 +19,7 @@
 #define SKELCAL_TOOLS_PEER_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 /* One frame's three rows, from row r, of the rows-row system. */
 void skc_peer_rows(double *Q, double *d, size_t rows, size_t r, const double Ra[9],
@@ -69,6 +70,11 @@ int skc_peer_lib_system(struct skc_peer_lib *l);
     "/opt/skelcal-openblas/usr/lib/x86_64-linux-gnu/openblas-pthread/libopenblas.so.0"
 #endif
 int skc_peer_lib_openblas(struct skc_peer_lib *l, char *why, size_t cap);
+
+/* Both of the above, and the lines saying which file every peer ran on
+** (printed to out). Returns 1 with OpenBLAS, 0 without (said in the lines),
+** -1 when the system's LAPACK lacks a symbol (nothing printed). */
+int skc_peer_libs_open(struct skc_peer_lib *sys, struct skc_peer_lib *ob, FILE *out);
 
 enum skc_peer_method {
     SKC_PEER_SVD,    /* the paper's: dgesvd of the stack */

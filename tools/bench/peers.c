@@ -643,16 +643,9 @@ int main(int argc, char **argv)
     printf("skelcal beside the paper's batch method, same frames, one run\n");
     print_load();
     static struct skc_peer_lib sys, ob;
-    char why[512];
-    if (skc_peer_lib_system(&sys) != 0)
+    int have_ob = skc_peer_libs_open(&sys, &ob, stdout);
+    if (have_ob < 0)
         die("the system's LAPACK lacks dgesvd_/dsyev_/dsyrk_/dgemv_");
-    int have_ob = skc_peer_lib_openblas(&ob, why, sizeof why) == 0;
-    printf("peers ran on:\n  netlib    LAPACKE_dgesvd; dgesvd_ %s; dsyrk_ %s\n", sys.lapack,
-           sys.blas);
-    if (have_ob)
-        printf("  OpenBLAS  dgesvd_ %s (%s)\n", ob.lapack, ob.detail);
-    else
-        printf("  OpenBLAS  not loaded: %s\n", why);
     printf("\n");
     printf("take: simulated human, %d sensors, ball joints, exercise routine, %d s at %d Hz "
            "(%d frames),\n      FOB noise (1.8 mm, 0.5 deg, 14-bit at 36 in); one pose CSV v1 "
