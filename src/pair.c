@@ -281,10 +281,12 @@ AVX512_INLINE void avx512_terms(struct skc_pair *p, const struct skc_pose *a,
                                 const struct avx512_b *B)
 {
     /* X0_k: Ra[3k] in lanes 0-2, Ra[3k+1] in 5-7; X1_k: Ra[3k+2] in 1-3;
-    ** the constant lanes 1 for k = 0, 0 after */
+    ** the constant lanes 1 for k = 0, 0 after; X2_k: Ra's row k in 0-2 as
+    ** loaded, -Rb's in 3-5, d_k in 6. Permutations are kept to the few
+    ** that need them: the shuffle unit bounds this kernel (a permutation
+    ** less a row is ~0.1 us less a 32-sensor frame). */
     const __m512i i0 = _mm512_setr_epi64(0, 0, 0, 0, 0, 1, 1, 1);
     const __m512i i1 = _mm512_setr_epi64(0, 2, 2, 2, 0, 0, 0, 0);
-    const __m512i i2 = _mm512_setr_epi64(0, 1, 2, 0, 0, 0, 0, 0);
     const __m512d c0 = _mm512_setr_pd(0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0);
     const __m512d c1 = _mm512_setr_pd(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0);
     const __m512d zero = _mm512_setzero_pd();
@@ -297,8 +299,7 @@ AVX512_INLINE void avx512_terms(struct skc_pair *p, const struct skc_pose *a,
         const __m512d dk = _mm512_permutexvar_pd(_mm512_set1_epi64(k + 1), d);
         const __m512d x0 = _mm512_mask_permutexvar_pd(k ? zero : c0, 0xE7, i0, ra);
         const __m512d x1 = _mm512_mask_permutexvar_pd(k ? zero : c1, 0x0E, i1, ra);
-        const __m512d x2 = _mm512_mask_permutexvar_pd(_mm512_mask_mov_pd(B->t2[k], 0x40, dk), 0x07,
-                                                      i2, ra);
+        const __m512d x2 = _mm512_mask_mov_pd(_mm512_mask_mov_pd(B->t2[k], 0x40, dk), 0x07, ra);
         const __m512d p0 = _mm512_mul_pd(x0, B->y0[k]), p1 = _mm512_mul_pd(x1, B->y1[k]);
         const __m512d p2 = _mm512_mul_pd(x2, dk);
         z0 = k ? _mm512_add_pd(z0, p0) : p0;
