@@ -226,8 +226,8 @@ AVX2 static void add_one_avx2(struct skc_pair *p, const struct skc_pose *a,
 ** are sums over the rows k = 0, 1, 2 of R and d of X_k * Y_k, added in that
 ** order, products rounded before the sums as everywhere here, in three
 ** vectors laid out as the accumulators are in memory:
-**     Z0 -> A[3..10]   -m00 -m01 -m02 (1,1)+1 (1,2)+0 -m10 -m11 -m12
-**     Z1 -> A[11..18]  (2,2)+1 -m20 -m21 -m22 (3,3)+1 (3,4)+0 (3,5)+0 (4,4)+1
+**     Z0 -> A[3..10]   -m00 -m01 -m02 (1,1)+1 (1,2)-0 -m10 -m11 -m12
+**     Z1 -> A[11..18]  (2,2)+1 -m20 -m21 -m22 (3,3)+1 (3,4)-0 (3,5)-0 (4,4)+1
 **     Z2 -> b[0..5], dd   ba0 ba1 ba2 -bb0 -bb1 -bb2 |d|^2
 ** so that each is one load, add and store. -m_ij is summed from Ra (-Rb):
 ** negation is exact and round-to-nearest symmetric, so the sum is -(m_ij)
@@ -282,9 +282,9 @@ AVX512_INLINE void avx512_terms(struct skc_pair *p, const struct skc_pose *a,
 {
     /* X0_k: Ra[3k] in lanes 0-2, Ra[3k+1] in 5-7; X1_k: Ra[3k+2] in 1-3;
     ** the constant lanes 1 for k = 0, 0 after; X2_k: Ra's row k in 0-2 as
-    ** loaded, -Rb's in 3-5, d_k in 6. Permutations are kept to the few
-    ** that need them: the shuffle unit bounds this kernel (a permutation
-    ** less a row is ~0.1 us less a 32-sensor frame). */
+    ** loaded, -Rb's in 3-5, d_k in 6. Permutations only where a lane needs
+    ** another's number: they look to be what bounds this kernel (a blend in
+    ** place of X2_k's made a 32-sensor frame's pairs ~5 % faster). */
     const __m512i i0 = _mm512_setr_epi64(0, 0, 0, 0, 0, 1, 1, 1);
     const __m512i i1 = _mm512_setr_epi64(0, 2, 2, 2, 0, 0, 0, 0);
     const __m512d c0 = _mm512_setr_pd(0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0);
