@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "bench/pair_ref.h"
 #include "measure.h"
 #include "sim/rng.h"
 #include "peer.h"
@@ -46,13 +47,7 @@ static void pose_at(int b, int k, struct skc_pose *p)
 static void definition_add(struct skc_pair *p, const struct skc_pose *a, const struct skc_pose *b)
 {
     double Q[3][6], d[3];
-    for (int k = 0; k < 3; k++) {
-        for (int j = 0; j < 3; j++) {
-            Q[k][j] = a->R[3 * k + j];
-            Q[k][3 + j] = -b->R[3 * k + j];
-        }
-        d[k] = b->t[k] - a->t[k];
-    }
+    skc_pair_ref_frame(a, b, Q, d);
     double *A = p->A;
     for (int i = 0; i < 6; i++)
         for (int j = i; j < 6; j++, A++)
@@ -71,14 +66,11 @@ static const struct skc_peer_lib *blas_lib;
 static double blas_A[4][36];
 static void blas_add(struct skc_pair *p, const struct skc_pose *a, const struct skc_pose *b)
 {
-    double Q[18], d[3]; /* column-major 3 x 6 */
-    for (int k = 0; k < 3; k++) {
-        for (int j = 0; j < 3; j++) {
-            Q[3 * j + k] = a->R[3 * k + j];
-            Q[3 * (3 + j) + k] = -b->R[3 * k + j];
-        }
-        d[k] = b->t[k] - a->t[k];
-    }
+    double F[3][6], Q[18], d[3]; /* Q column-major 3 x 6 */
+    skc_pair_ref_frame(a, b, F, d);
+    for (int k = 0; k < 3; k++)
+        for (int j = 0; j < 6; j++)
+            Q[3 * j + k] = F[k][j];
     const int n = 6, three = 3, one = 1;
     const double alpha = 1.0;
     double *A = blas_A[p - pr_blas];
@@ -170,18 +162,11 @@ int main(void)
            "clock: %s\n",
            SKC_MAX_SENSORS, load, skc_measure_clock_name());
     static struct skc_peer_lib sys, ob;
-    char why[512];
-    if (skc_peer_lib_system(&sys) != 0) {
+    int have_ob = skc_peer_libs_open(&sys, &ob, stdout);
+    if (have_ob < 0) {
         fprintf(stderr, "bench_core: the system's LAPACK lacks dgesvd_/dsyev_/dsyrk_/dgemv_\n");
         return 1;
     }
-    int have_ob = skc_peer_lib_openblas(&ob, why, sizeof why) == 0;
-    printf("peers ran on:\n  netlib    LAPACKE_dgesvd; dgesvd_ %s; dsyrk_ %s\n", sys.lapack,
-           sys.blas);
-    if (have_ob)
-        printf("  OpenBLAS  dgesvd_ %s (%s)\n", ob.lapack, ob.detail);
-    else
-        printf("  OpenBLAS  not loaded: %s\n", why);
     printf("\n%-58s %14s %12s\n", "measure", "value", "target");
 
     /* the pair update, best of 3, beside the definition and a BLAS per frame */
@@ -189,15 +174,15 @@ int main(void)
     double ns = 1e9, ns_def = 1e9, ns_blas = 1e9;
     blas_lib = have_ob ? &ob : &sys;
     /* both kernels in the same run (the same doubles; skelcal/pair.h) */
-    int lanes = skc_pair_kernel(1), lanes0 = skc_pair_kernel(0);
+    int lanes = skc_pair_kernel(SKC_PAIR_WIDEST), lanes0 = skc_pair_kernel(0);
     double ns0 = 1e9;
-    skc_pair_kernel(1);
+    skc_pair_kernel(SKC_PAIR_WIDEST);
     for (int rep = 0; rep < 3; rep++) {
         ns = fmin(ns, bench_update(skc_pair_add, pr, 20000000));
         if (lanes != lanes0) {
             skc_pair_kernel(0);
             ns0 = fmin(ns0, bench_update(skc_pair_add, pr, 20000000));
-            skc_pair_kernel(1);
+            skc_pair_kernel(SKC_PAIR_WIDEST);
         }
         ns_def = fmin(ns_def, bench_update(definition_add, pr, 5000000));
         ns_blas = fmin(ns_blas, bench_update(blas_add, pr_blas, 1000000));
@@ -285,7 +270,7 @@ int main(void)
         us_frame = fmin(us_frame, (skc_measure_now_s() - t0) / FR * 1e6);
         /* the pair loop alone, as skc_calib_add_frame runs it, each kernel */
         for (int w = lanes != lanes0 ? 0 : 1; w <= 1; w++) {
-            skc_pair_kernel(w);
+            skc_pair_kernel(w ? SKC_PAIR_WIDEST : 0);
             t0 = skc_measure_now_s();
             for (int k = 0; k < FR; k++)
                 for (int jj = 1; jj < m; jj++)
