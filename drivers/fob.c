@@ -252,7 +252,22 @@ int16_t skc_fob_unpack_word(uint8_t lsb, uint8_t msb)
 }
 
 /* The largest word the packing carries (bits 0-1 dropped): INT16_MAX & ~3. */
-#define FOB_WORD_MAX 32764.0
+#define FOB_WORD_MAX 32764
+
+/* Metres per position word at each scale code: scales_in[c] * INCH_M / 32768,
+** folded by the compiler (the same IEEE operations, once). */
+static const double word_m[] = {36.0 * INCH_M / 32768.0, 72.0 * INCH_M / 32768.0,
+                                144.0 * INCH_M / 32768.0};
+_Static_assert(sizeof word_m == sizeof scales_in, "a position scale per scale code");
+
+/* x / 32768 as a double, exactly, for |x| < 2^24 (a word, or a word times 180):
+** x is exact in a float and 2^-15 scales it exactly, so the float multiply
+** gives the double division's value; on an FPU without double (the M4F) that
+** is one instruction and a widening instead of two soft-double calls. */
+static double unit_word(int x)
+{
+    return (double)((float)x * (1.0f / 32768.0f));
+}
 
 /* value / full_scale as a 16-bit word, rounded and saturated (what the bird
 ** would send before the packing drops 2 bits; matches docs/protocols.md 1.11). */
@@ -682,32 +697,31 @@ static int decode(struct host *h, struct skc_sample *out)
         h->unused++;
         return 0;
     }
-    double w[12];
+    int w[12];
     for (unsigned i = 0; i < f->words; i++)
         w[i] = skc_fob_unpack_word(h->buf[2 * i], h->buf[2 * i + 1]);
-    double fs = scales_in[h->scale[addr]] * INCH_M / 32768.0;
+    double fs = word_m[h->scale[addr]];
     memset(out, 0, sizeof *out);
     out->time_s = (double)NAN;
     out->sensor = h->sensor_of[addr] - 1u;
     /* A bird out of range clips its position at full scale (S2 "receiver
     ** saturated"): the largest word the 14-bit packing can carry either way. */
     for (int i = 0; i < 3; i++) {
-        out->t_m[i] = w[i] * fs;
-        out->saturated |= w[i] >= FOB_WORD_MAX || w[i] <= -32768.0;
+        out->t_m[i] = (double)w[i] * fs;
+        out->saturated |= w[i] >= FOB_WORD_MAX || w[i] <= -32768;
     }
-    const double *o = w + 3;
+    const int *o = w + 3;
     if (f->orient == OR_QUAT) {
         out->form = SKC_ROT_QUAT;
-        out->q[0] = o[0] / 32768.0;
+        out->q[0] = unit_word(o[0]);
         for (int i = 1; i < 4; i++)
-            out->q[i] = -o[i] / 32768.0; /* the FOB sends the inverse */
+            out->q[i] = unit_word(-o[i]); /* the FOB sends the inverse */
     } else if (f->orient == OR_MATRIX) {
         out->form = SKC_ROT_MATRIX;
         for (int i = 0; i < 9; i++)
-            out->R[i] = o[i] / 32768.0; /* column-major M = row-major M^T */
+            out->R[i] = unit_word(o[i]); /* column-major M = row-major M^T */
     } else {
-        double deg[3] = {o[0] * 180.0 / 32768.0, o[1] * 180.0 / 32768.0,
-                         o[2] * 180.0 / 32768.0};
+        double deg[3] = {unit_word(o[0] * 180), unit_word(o[1] * 180), unit_word(o[2] * 180)};
         out->form = SKC_ROT_MATRIX;
         skc_euler_deg_to_matrix(deg, out->R);
     }
@@ -715,27 +729,47 @@ static int decode(struct host *h, struct skc_sample *out)
     return 1;
 }
 
-static enum skc_feed host_feed(void *st, uint8_t b, struct skc_sample *out)
+/* The bytes of buf in turn, up to the one that completes a sample (the
+** driver table's feed_many): the record's length once, not per byte. */
+static size_t host_feed_many(void *st, const uint8_t *buf, size_t len, struct skc_sample *out,
+                             enum skc_feed *got)
 {
     struct host *h = st;
-    h->stats.bytes++;
-    if (b & 0x80) {
-        if (h->len > 0) { /* phase error: bytes were lost */
-            h->stats.bad_records++;
-            h->stats.skipped += h->len;
+    const size_t need = record_len(h);
+    size_t i = 0;
+    *got = SKC_FEED_NONE;
+    while (i < len) {
+        uint8_t b = buf[i++];
+        if (b & 0x80) {
+            if (h->len > 0) { /* phase error: bytes were lost */
+                h->stats.bad_records++;
+                h->stats.skipped += h->len;
+            }
+            h->buf[0] = b;
+            h->len = 1;
+        } else if (h->len == 0) {
+            h->stats.skipped++; /* hunting for a phasing bit */
+            continue;
+        } else {
+            h->buf[h->len++] = b;
         }
-        h->buf[0] = b;
-        h->len = 1;
-    } else if (h->len == 0) {
-        h->stats.skipped++; /* hunting for a phasing bit */
-        return SKC_FEED_NONE;
-    } else {
-        h->buf[h->len++] = b;
+        if (h->len < need)
+            continue;
+        h->len = 0;
+        if (decode(h, out)) {
+            *got = SKC_FEED_SAMPLE;
+            break;
+        }
     }
-    if (h->len < record_len(h))
-        return SKC_FEED_NONE;
-    h->len = 0;
-    return decode(h, out) ? SKC_FEED_SAMPLE : SKC_FEED_NONE;
+    h->stats.bytes += i;
+    return i;
+}
+
+static enum skc_feed host_feed(void *st, uint8_t b, struct skc_sample *out)
+{
+    enum skc_feed got;
+    (void)host_feed_many(st, &b, 1, out, &got);
+    return got;
 }
 
 static void host_stats(const void *st, struct skc_driver_stats *out)
@@ -1229,6 +1263,7 @@ const struct skc_driver skc_driver_fob = {
     .init = host_init,
     .start = host_start,
     .feed = host_feed,
+    .feed_many = host_feed_many,
     .stats = host_stats,
     .error = host_error,
     .learned = host_learned,

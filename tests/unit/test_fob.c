@@ -182,6 +182,106 @@ static void test_pos_quat_example(void **state)
     assert_memory_equal(out, ex_quat, 14);
 }
 
+/* ---- the decoded numbers, exactly ------------------------------------------------ */
+
+/* Records of random words (and the extremes) in every format and scale, in
+** group mode: each decoded value is the word's own arithmetic done here in
+** double (w x scale x inch / 32768, w / 32768, w x 180 / 32768 degrees),
+** to the bit, and the saturation flag the word's; the same bytes, with
+** garbage and a cut record among them, give the same samples and counters
+** fed byte by byte and in chunks of every size (skc_parser_feed_many). */
+static void test_decode_exact_and_chunked(void **state)
+{
+    (void)state;
+    static const double scales[] = {36.0, 72.0, 144.0};
+    static const int extremes[] = {-32768, -32764, -4, 0, 4, 32760, 32764};
+    enum { RECS = 120 };
+    for (int sc = 0; sc < 3; sc++)
+        for (int fm = 0; fm < 3; fm++) {
+            struct skc_driver_opts o = {.n_sensors = 2, .euler = fm == 1, .matrix = fm == 2,
+                                        .scale_in = scales[sc]};
+            int words = fm == 0 ? 7 : fm == 1 ? 6 : 12;
+            static uint8_t wire[RECS * 32];
+            static int word[RECS][12];
+            size_t n = 0;
+            for (int r = 0; r < RECS; r++) {
+                if (r % 17 == 5) /* garbage with no phasing bit, then a cut record */
+                    for (int g = 0; g < 5; g++)
+                        wire[n++] = g == 1 ? 0x80u | (uint8_t)r : (uint8_t)(r + g) & 0x7Fu;
+                for (int i = 0; i < words; i++) {
+                    int w = (int)(uniform() * 65536.0) - 32768;
+                    if (r < 7)
+                        w = extremes[(r + i) % 7];
+                    word[r][i] = w & ~3;
+                    skc_fob_pack_word((int16_t)word[r][i], i == 0, wire + n);
+                    n += 2;
+                }
+                wire[n++] = (uint8_t)(1 + r % 2); /* FBB address */
+            }
+            static struct skc_sample one[RECS], many[RECS];
+            struct skc_parser p;
+            assert_int_equal(skc_parser_init(&p, "fob", &o), SKC_OK);
+            assert_int_equal(feed_all(&p, wire, n, one, RECS), RECS);
+            struct skc_driver_stats st1, st2;
+            skc_parser_stats(&p, &st1);
+            for (int r = 0; r < RECS; r++) {
+                const struct skc_sample *x = &one[r];
+                const int *w = word[r];
+                assert_int_equal(x->sensor, (unsigned)(r % 2));
+                assert_true(isnan(x->time_s));
+                for (int i = 0; i < 3; i++)
+                    assert_true(x->t_m[i] == (double)w[i] * (scales[sc] * IN / 32768.0));
+                int sat = 0;
+                for (int i = 0; i < 3; i++)
+                    sat |= w[i] == -32768 || w[i] == 32764;
+                assert_int_equal(x->saturated, sat);
+                if (fm == 0) {
+                    assert_int_equal(x->form, SKC_ROT_QUAT);
+                    assert_true(x->q[0] == (double)w[3] / 32768.0);
+                    for (int i = 1; i < 4; i++)
+                        assert_true(x->q[i] == -(double)w[3 + i] / 32768.0);
+                } else {
+                    double R[9], deg[3];
+                    for (int i = 0; i < 3; i++)
+                        deg[i] = (double)w[3 + i] * 180.0 / 32768.0;
+                    if (fm == 1)
+                        skc_euler_deg_to_matrix(deg, R);
+                    for (int i = 0; i < 9; i++)
+                        assert_true(x->R[i] == (fm == 1 ? R[i] : (double)w[3 + i] / 32768.0));
+                }
+            }
+            for (size_t chunk = 1; chunk <= 40; chunk += 3) {
+                assert_int_equal(skc_parser_init(&p, "fob", &o), SKC_OK);
+                size_t k = 0, at = 0;
+                while (at < n) {
+                    size_t len = n - at < chunk ? n - at : chunk;
+                    enum skc_feed got;
+                    size_t used = skc_parser_feed_many(&p, wire + at, len, &many[k], &got);
+                    assert_true(used >= 1 && used <= len);
+                    if (got == SKC_FEED_SAMPLE)
+                        k++;
+                    else
+                        assert_int_equal(used, len);
+                    at += used;
+                }
+                assert_int_equal(k, RECS);
+                for (int r = 0; r < RECS; r++) {
+                    assert_true(same_sample(&one[r], &many[r]));
+                    assert_int_equal(one[r].saturated, many[r].saturated);
+                }
+                skc_parser_stats(&p, &st2);
+                assert_int_equal(st2.bytes, n);
+                assert_int_equal(st2.bytes, st1.bytes);
+                assert_int_equal(st2.records, st1.records);
+                assert_int_equal(st2.bad_records, st1.bad_records);
+                assert_int_equal(st2.skipped, st1.skipped);
+            }
+            assert_int_equal(st1.records, RECS);
+            assert_int_equal(st1.bad_records, (RECS + 11) / 17); /* the cut records */
+            assert_int_equal(st1.skipped, 5 * ((RECS + 11) / 17)); /* a byte hunted, 4 cut */
+        }
+}
+
 /* ---- orientation conventions ------------------------------------------------- */
 
 /* Encode one rotation in all three formats; compare the wire values with the
@@ -903,6 +1003,7 @@ int main(void)
         cmocka_unit_test(test_pos_angles_example_decode),
         cmocka_unit_test(test_pos_angles_example_encode),
         cmocka_unit_test(test_pos_quat_example),
+        cmocka_unit_test(test_decode_exact_and_chunked),
         cmocka_unit_test(test_conventions_agree_with_manual),
         cmocka_unit_test(test_azimuth_90_matrix),
         cmocka_unit_test(test_roundtrip_all_formats_and_scales),

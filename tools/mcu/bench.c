@@ -10,15 +10,18 @@
 **
 ** A binary tree of n bodies (ball joints, sensors 6-7 cm off each joint) moves
 ** at 240 Hz. For n = 8, 16 and 32 (up to SKC_MAX_SENSORS), with the hierarchy
-** given and inferred: the instructions of each skc_calib_add_frame of the
-** take's second second (sample validation, pair updates, slip watch of the
-** tree solved after the first; every sensor present), of skc_calib_solve
-** after it (joints, and in the inferred mode the tree over all pairs), of
-** one skc_joint_solve, and inferred, of the solve in parts (one
-** skc_calib_weigh of one pair, mean and most; skc_calib_solve_weighed);
-** with the hierarchy given,
-** also the same frames as Flock of Birds bytes through skc_stream_feed
-** (parser, framer, then the same calibrator). tools/mcu/budget.sh turns the
+** given and inferred, a take in two phases, solved once a second as a
+** firmware solves: the start, until every joint of the tree judges and the
+** early-seconds store of held frames (src/outlier.c) is empty and idle,
+** each of its skc_calib_add_frame timed (mode=start: every frame's count,
+** for budget.sh's queue); then the steady take, a second of frames after
+** it (sample validation, pair updates, slip watch; every sensor present),
+** the solve after that second (joints, and in the inferred mode the tree
+** over all pairs), one skc_joint_solve, and inferred, the solve in parts
+** (one skc_calib_weigh of one pair, mean and most; skc_calib_solve_weighed).
+** The same frames as Flock of Birds bytes through skc_stream_feed: the
+** parser and framer's share of a feed, the feed less its calibrator calls
+** (linked with --wrap=skc_calib_add_frame). tools/mcu/budget.sh turns the
 ** lines into cycles and the real-time budget.
 */
 #include <math.h>
@@ -51,7 +54,7 @@ static uint32_t ticks(void)
     return TIMER[1];
 }
 
-static void put_u(const char *key, uint64_t v)
+static void put_num(uint64_t v)
 {
     char d[24], *p = d + sizeof d;
     *--p = '\0';
@@ -59,10 +62,15 @@ static void put_u(const char *key, uint64_t v)
         *--p = (char)('0' + v % 10u);
         v /= 10u;
     } while (v);
+    skc_mcu_puts(p);
+}
+
+static void put_u(const char *key, uint64_t v)
+{
     skc_mcu_puts(" ");
     skc_mcu_puts(key);
     skc_mcu_puts("=");
-    skc_mcu_puts(p);
+    put_num(v);
 }
 
 static uint64_t insns(uint32_t t0, uint32_t t1)
@@ -132,10 +140,10 @@ static int setup(int n, enum skc_hier_mode mode, int parents)
     return mode == SKC_HIER_GIVEN || skc_calib_set_root(&cal, 0) == SKC_OK;
 }
 
-/* The tree's poses of frame f as a frame of n samples. */
-static void make_frame(int n, int f)
+/* The tree's poses of frame f of a take at rate_hz as a frame of n samples. */
+static void make_frame(int n, int f, double rate_hz)
 {
-    double t = (double)f / RATE_HZ;
+    double t = (double)f / rate_hz;
     tree_pose(n, t);
     frame.time_s = t;
     frame.present = 0;
@@ -145,30 +153,80 @@ static void make_frame(int n, int f)
     }
 }
 
-/* One configuration: a second of warm-up and a solve (so that the inferred
-** tree's joints are watched for slips, as in a take), a second of frames,
-** then the solve and the joints. The inferred solve is also timed in its
-** parts: each skc_calib_weigh of one pair, and skc_calib_solve_weighed.
+/* The calibrator's frames, timed wherever they come from (the stream calls
+** skc_calib_add_frame itself): the images are linked with
+** --wrap=skc_calib_add_frame. */
+static uint64_t calib_insn;
+skc_status __real_skc_calib_add_frame(struct skc_calib *c, const struct skc_frame *f);
+skc_status __wrap_skc_calib_add_frame(struct skc_calib *c, const struct skc_frame *f);
+skc_status __wrap_skc_calib_add_frame(struct skc_calib *c, const struct skc_frame *f)
+{
+    uint32_t t0 = ticks();
+    skc_status st = __real_skc_calib_add_frame(c, f);
+    calib_insn += insns(t0, ticks());
+    return st;
+}
+
+/* Frame f of the take in, and the joints solved after each second of it as
+** a firmware solves; the frame's instructions, UINT64_MAX on a failure. */
+static uint64_t take_frame(int n, int f)
+{
+    make_frame(n, f, RATE_HZ);
+    uint64_t before = calib_insn;
+    if (skc_calib_add_frame(&cal, &frame) != SKC_OK)
+        return UINT64_MAX;
+    uint64_t i = calib_insn - before;
+    if ((f + 1) % FRAMES == 0 && skc_calib_solve(&cal) != SKC_OK)
+        return UINT64_MAX;
+    return i;
+}
+
+/* The start of a take: frames until, after the first second, one leaves the
+** store of held frames empty and holds none (every joint judges, so none is
+** held again); at most START_MAX. Each frame's instructions into start_i[];
+** returns the frames, 0 on a failure. */
+#define START_MAX (12 * RATE_HZ)
+static uint32_t start_i[START_MAX];
+
+static int settle(int n)
+{
+    for (int f = 0; f < START_MAX; f++) {
+        uint64_t held = cal.outlier.held_frames;
+        uint64_t i = take_frame(n, f);
+        if (i == UINT64_MAX)
+            return 0;
+        start_i[f] = (uint32_t)i;
+        if (f >= FRAMES && cal.outlier.n_held == 0 && cal.outlier.held_frames == held)
+            return f + 1;
+    }
+    return 0;
+}
+
+/* One configuration: the start (settle), a second of the steady take, then
+** the solve and the joints; the inferred solve also in its parts (each
+** skc_calib_weigh of one pair, and skc_calib_solve_weighed). parents 0
+** (validation only, nothing held): a second of frames, then a second timed.
 ** 0 on a failure. */
 static int run(int n, enum skc_hier_mode mode, int parents)
 {
     if (!setup(n, mode, parents))
         return 0;
-    for (int f = 0; f < FRAMES; f++) {
-        make_frame(n, f);
-        if (skc_calib_add_frame(&cal, &frame) != SKC_OK)
-            return 0;
-    }
-    if (skc_calib_solve(&cal) != SKC_OK)
+    int f0 = FRAMES;
+    if (parents && !(f0 = settle(n))) {
+        skc_mcu_puts("bench mode=start");
+        put_u("sensors", (uint64_t)n);
+        skc_mcu_puts(" failed=held_frames_never_judged\n");
         return 0;
-    uint64_t frame_i = 0;
-    for (int f = FRAMES; f < 2 * FRAMES; f++) {
-        make_frame(n, f);
-        uint32_t t0 = ticks();
-        skc_status st = skc_calib_add_frame(&cal, &frame);
-        frame_i += insns(t0, ticks());
-        if (st != SKC_OK)
+    }
+    for (int f = 0; f < f0 && !parents; f++)
+        if (take_frame(n, f) == UINT64_MAX)
             return 0;
+    uint64_t frame_i = 0;
+    for (int f = f0; f < f0 + FRAMES; f++) {
+        uint64_t i = take_frame(n, f);
+        if (i == UINT64_MAX)
+            return 0;
+        frame_i += i;
     }
     uint32_t t0 = ticks();
     skc_status st = skc_calib_solve(&cal);
@@ -230,6 +288,24 @@ static int run(int n, enum skc_hier_mode mode, int parents)
         put_u("weighed_solve_insn", weighed_i);
     }
     put_u("joints_right", (uint64_t)good);
+    uint64_t start_sum = 0, start_max = 0;
+    for (int f = 0; f < f0; f++) {
+        start_sum += start_i[f];
+        start_max = start_i[f] > start_max ? start_i[f] : start_max;
+    }
+    put_u("start_frames", (uint64_t)f0);
+    put_u("start_mean_insn", start_sum / (uint64_t)f0);
+    put_u("start_worst_insn", start_max);
+    put_u("held_frames", cal.outlier.held_frames);
+    skc_mcu_puts("\n");
+    /* every frame of the start, for the queue it builds (budget.sh) */
+    skc_mcu_puts(mode == SKC_HIER_GIVEN ? "start mode=given" : "start mode=inferred");
+    put_u("sensors", (uint64_t)n);
+    skc_mcu_puts(" insn=");
+    for (int f = 0; f < f0; f++) {
+        skc_mcu_puts(f ? "," : "");
+        put_num(start_i[f]);
+    }
     skc_mcu_puts("\n");
     return 1;
 }
@@ -257,7 +333,7 @@ static int run_stream(int n)
     if (skc_stream_init(&stream, &cal, "fob", &opts, names, n, RATE_HZ) != SKC_OK)
         return stream_failed(n, "stream_init");
     static uint8_t wire[SKC_MAX_SENSORS * 32];
-    uint64_t feed_i = 0, bytes = 0;
+    uint64_t feed_i = 0, bytes = 0; /* feed_i: less the calibrator's frames */
     for (int f = 0; f < FRAMES; f++) {
         tree_pose(n, (double)f / RATE_HZ);
         size_t len = 0;
@@ -269,9 +345,10 @@ static int run_stream(int n)
                 return stream_failed(n, "encode");
             len += m;
         }
+        uint64_t c0 = calib_insn;
         uint32_t t0 = ticks();
         skc_stream_feed(&stream, wire, len, NAN);
-        feed_i += insns(t0, ticks());
+        feed_i += insns(t0, ticks()) - (calib_insn - c0);
         bytes += len;
     }
     skc_stream_finish(&stream, NAN);
@@ -284,7 +361,7 @@ static int run_stream(int n)
     put_u("float_block", SKC_PAIR_FLOAT_BLOCK);
     put_u("frames", cal.frames);
     put_u("bytes_per_frame", bytes / FRAMES);
-    put_u("feed_insn", feed_i / FRAMES);
+    put_u("parse_insn", feed_i / FRAMES);
     skc_mcu_puts("\n");
     return 1;
 }
@@ -303,41 +380,41 @@ void bench_mark_off(void)
 }
 
 /* SKC_BENCH_TRACE: the kernels whose instructions cycles.sh weighs, run
-** once each under QEMU's instruction trace: two frames in of 8 sensors with
-** the hierarchy given, two with it inferred (after four frames of warm-up:
-** tracks and slip watch in their steady state), and a solve of one joint. */
+** once each under QEMU's instruction trace (logged only between the marks:
+** cycles.sh turns the log on and off there): two frames in of 8 sensors
+** with the hierarchy given, two with it inferred, each of the steady take
+** (after settle: joints judging, the store idle), and a solve of one joint. */
 #ifdef SKC_BENCH_TRACE
 static int trace_kernels(void)
 {
     for (int m = 0; m < 3; m++) {
-        /* m = 2: one joint, 4 s of motion in 60 frames, then its solve */
         enum skc_hier_mode mode = m == 1 ? SKC_HIER_INFER : SKC_HIER_GIVEN;
-        int n = m == 2 ? 2 : 8, nf = m == 2 ? 60 : 6;
+        int n = m == 2 ? 2 : 8;
         if (!setup(n, mode, 1))
             return 0;
-        for (int f = 0; f < nf; f++) {
-            double t = (double)f / (m == 2 ? 15.0 : RATE_HZ);
-            tree_pose(n, t);
-            frame.time_s = t;
-            frame.present = 0;
-            for (int k = 0; k < n; k++) {
-                to_sample(k, t, &frame.sample[k]);
-                frame.present |= (uint64_t)1 << k;
+        skc_status st;
+        if (m == 2) { /* one joint, 4 s of motion in 60 frames, then its solve */
+            for (int f = 0; f < 60; f++) {
+                make_frame(n, f, 15.0);
+                if (skc_calib_add_frame(&cal, &frame) != SKC_OK)
+                    return 0;
             }
-            int mark = m < 2 && f >= 4;
-            if (mark)
-                bench_mark_on();
-            skc_status st = skc_calib_add_frame(&cal, &frame);
-            if (mark)
-                bench_mark_off();
-            if (st != SKC_OK)
-                return 0;
-        }
-        if (m == 2) {
             bench_mark_on();
-            skc_status st = skc_calib_solve(&cal);
+            st = skc_calib_solve(&cal);
             bench_mark_off();
             if (st != SKC_OK || cal.joint[1].type != SKC_JOINT_BALL)
+                return 0;
+            continue;
+        }
+        int f0 = settle(n);
+        if (!f0)
+            return 0;
+        for (int f = f0; f < f0 + 2; f++) {
+            make_frame(n, f, RATE_HZ);
+            bench_mark_on();
+            st = skc_calib_add_frame(&cal, &frame);
+            bench_mark_off();
+            if (st != SKC_OK)
                 return 0;
         }
     }

@@ -20,6 +20,7 @@ set -e
 ELF=$1
 QEMU=${2:-qemu-system-arm}
 OBJDUMP=${MCU_PFX:-arm-none-eabi-}objdump
+GDB=${MCU_GDB:-gdb-multiarch}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT INT TERM
 $OBJDUMP -d --no-show-raw-insn "$ELF" > "$tmp/dis.txt"
@@ -28,11 +29,36 @@ $OBJDUMP -d "$ELF" | awk -F'\t' '/^ +[0-9a-f]+:\t/ { a = $1; sub(/^ +/, "", a); 
 on=$(awk '/<bench_mark_on>:/ { a = $1; sub(/^0+/, "", a); print a }' "$tmp/dis.txt")
 off=$(awk '/<bench_mark_off>:/ { a = $1; sub(/^0+/, "", a); print a }' "$tmp/dis.txt")
 [ -n "$on" ] && [ -n "$off" ] || { echo "cycles: $ELF has no bench_mark_on/off" >&2; exit 1; }
+# The kernels come after warm-ups of millions of instructions (bench.c's
+# settle): QEMU logs only between the marks. It starts halted under its gdb
+# stub; gdb stops at each mark and turns the instruction log on (at
+# bench_mark_on) or, one instruction later, off (at bench_mark_off).
+# guest_errors (nothing here) keeps the log file open between kernels.
 mkfifo "$tmp/trace"
+cat > "$tmp/ctl.gdb" <<EOF
+set pagination off
+set confirm off
+target remote $tmp/gdb.sock
+break *0x$on
+break *0x$off
+while 1
+  continue
+  if \$pc == 0x$on
+    monitor log exec,nochain,guest_errors
+  else
+    stepi
+    monitor log guest_errors
+  end
+end
+EOF
 timeout 900 "$QEMU" -M mps2-an386 -nographic -monitor none -serial none -singlestep \
-    -d exec,nochain -D "$tmp/trace" -semihosting-config enable=on,target=native \
+    -d guest_errors -D "$tmp/trace" -chardev socket,path="$tmp/gdb.sock",server=on,wait=off,id=g \
+    -gdb chardev:g -S -semihosting-config enable=on,target=native \
     -kernel "$ELF" > "$tmp/out.txt" &
 qpid=$!
+i=0
+while [ ! -S "$tmp/gdb.sock" ] && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
+timeout 900 "$GDB" -batch -nx -x "$tmp/ctl.gdb" "$ELF" > "$tmp/gdb.txt" 2>&1 &
 awk -v on="$on" -v off="$off" '
 function hex(h,   i, v) {
     v = 0

@@ -135,13 +135,18 @@ endef
 $(eval $(call MCU_IMAGES,s32))
 $(eval $(call MCU_IMAGES,s16))
 
-# The cycle benchmark of one configuration, for QEMU's memory map.
+# The cycle benchmark of one configuration, for QEMU's memory map. Linked
+# with picolibc's speed build (the size build's memcpy and memset go a byte
+# at a time, 4 instructions a byte: a firmware that must keep up links the
+# other), and with the calibrator's frames wrapped, so that bench.c times
+# them inside the stream too.
+MCU_BENCH_LD = $(MCU_PICO_LD) --picolibc-buildtype=release -Wl,--wrap=skc_calib_add_frame \
+               $(MCU_MEM_qemu) -Wl,--gc-sections -Tpicolibc.ld
 define MCU_BENCH
 $(MCU_BUILD)/$(1)/skelcal-bench.elf: $$(MCU_OBJ_$(1)) $(MCU_BUILD)/$(1)/tools/mcu/bench.o \
-  $(MCU_BUILD)/$(1)/tools/mcu/out-semihost.o $(MCU_BUILD)/core.list
+  $(MCU_BUILD)/$(1)/tools/mcu/out-semihost.o $(MCU_BUILD)/core.list tools/mcu/mcu.mk
 	@$$(if $$(Q),echo "  LD  $$@")
-	$$(Q)$$(MCU_CC) $$(MCU_PICO_LD) $$(MCU_MEM_qemu) -Wl,--gc-sections -Tpicolibc.ld \
-	  $$(filter %.o,$$^) -lm -o $$@
+	$$(Q)$$(MCU_CC) $$(MCU_BENCH_LD) $$(filter %.o,$$^) -lm -o $$@
 endef
 $(foreach s,$(MCU_BENCH_SETS),$(eval $(call MCU_BENCH,$(s))))
 # The same built to run only the traced kernels (tools/mcu/cycles.sh).
@@ -150,10 +155,9 @@ $(MCU_BUILD)/$(1)/tools/mcu/bench-trace.o: tools/mcu/bench.c $(MCU_BUILD)/$(1)/f
 	@mkdir -p $$(@D)
 	$$(Q)$$(MCU_CC) $$(MCU_CFLAGS) $$(MCU_DEFS_$(1)) -DSKC_BENCH_TRACE -c $$< -o $$@
 $(MCU_BUILD)/$(1)/skelcal-trace.elf: $$(MCU_OBJ_$(1)) $(MCU_BUILD)/$(1)/tools/mcu/bench-trace.o \
-  $(MCU_BUILD)/$(1)/tools/mcu/out-semihost.o $(MCU_BUILD)/core.list
+  $(MCU_BUILD)/$(1)/tools/mcu/out-semihost.o $(MCU_BUILD)/core.list tools/mcu/mcu.mk
 	@$$(if $$(Q),echo "  LD  $$@")
-	$$(Q)$$(MCU_CC) $$(MCU_PICO_LD) $$(MCU_MEM_qemu) -Wl,--gc-sections -Tpicolibc.ld \
-	  $$(filter %.o,$$^) -lm -o $$@
+	$$(Q)$$(MCU_CC) $$(MCU_BENCH_LD) $$(filter %.o,$$^) -lm -o $$@
 endef
 MCU_TRACE_SETS = s32 d32
 $(foreach s,$(MCU_TRACE_SETS),$(eval $(call MCU_TRACE,$(s))))

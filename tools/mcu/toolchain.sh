@@ -5,7 +5,7 @@
 # installs nothing and the build uses whatever arm-none-eabi-gcc is on PATH.
 set -e
 want="gcc-arm-none-eabi libnewlib-arm-none-eabi picolibc-arm-none-eabi"
-[ "${1:-}" = qemu ] && want="$want qemu-system-arm"
+[ "${1:-}" = qemu ] && want="$want qemu-system-arm gdb-multiarch"
 command -v dpkg-query >/dev/null 2>&1 || exit 0
 missing=""
 for p in $want; do
