@@ -210,10 +210,12 @@ BEGIN {
             mode == "given" ? "-" : sprintf("%.0f / %.0f", W[set, mode, n] * rs / 1e3, WM[set, mode, n] * rs / 1e3),
             mode == "given" ? "-" : sprintf("%.0f", SW[set, mode, n] * rs / 1e3)
     }
-    printf "\nper pair update at 32 sensors ((inferred - validation only) / 496 pairs):\n"
+    # the frames of both hierarchies validate and judge alike: what the
+    # inferred frame adds is its 465 more pair updates
+    printf "\nper pair update at 32 sensors ((inferred - given) / (496 - 31) pairs):\n"
     for (p = 0; p < 2; p++) {
         set = p == 0 ? "s" : "d"
-        x = (F[set, "inferred", 32] - V[set, 32]) / 496
+        x = (F[set, "inferred", 32] - F[set, "given", 32]) / 465
         printf "   %-13s %5d instructions, %5.0f cycles\n", set == "s" ? "float blocks" : "double path", x, x * R[set, "frame", "hi"]
     }
 }'
