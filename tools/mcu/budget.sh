@@ -107,7 +107,7 @@ function queue(list, parse, rf, clk,   x, m, k, a, done, first, q, T) {
         if (done > a) QT = (done + (x[k] * rf + parse)) / clk
         D[k] = (done > a ? done : a) + x[k] * rf + parse
         done = D[k]
-        while (D[first] <= a) first++
+        while (first < k && D[first] <= a) first++
         q = k - first + 1
         if (q > QF) QF = q
     }
