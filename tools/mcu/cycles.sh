@@ -56,9 +56,13 @@ timeout 900 "$QEMU" -M mps2-an386 -nographic -monitor none -serial none -singles
     -gdb chardev:g -S -semihosting-config enable=on,target=native \
     -kernel "$ELF" > "$tmp/out.txt" &
 qpid=$!
-i=0
-while [ ! -S "$tmp/gdb.sock" ] && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
-timeout 900 "$GDB" -batch -nx -x "$tmp/ctl.gdb" "$ELF" > "$tmp/gdb.txt" 2>&1 &
+# gdb once the stub listens (in the background: QEMU may wait for the reader
+# of its log, the awk below, before it listens)
+(
+    i=0
+    while [ ! -S "$tmp/gdb.sock" ] && [ $i -lt 300 ]; do sleep 0.1; i=$((i + 1)); done
+    timeout 900 "$GDB" -batch -nx -x "$tmp/ctl.gdb" "$ELF" > "$tmp/gdb.txt" 2>&1
+) &
 awk -v on="$on" -v off="$off" '
 function hex(h,   i, v) {
     v = 0
@@ -119,4 +123,4 @@ FILENAME == ARGV[2] {
 }
 END { for (i = 1; i <= k; i++) printf "kernel=%d insn=%d cyc_lo=%d cyc_hi=%d\n", i, ni[i], clo[i], chi[i] }
 ' "$tmp/size.txt" "$tmp/dis.txt" "$tmp/trace"
-wait $qpid || { echo "cycles: the traced run of $ELF failed" >&2; cat "$tmp/out.txt" >&2; exit 1; }
+wait $qpid || { echo "cycles: the traced run of $ELF failed" >&2; cat "$tmp/out.txt" "$tmp/gdb.txt" >&2; exit 1; }
