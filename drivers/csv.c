@@ -75,29 +75,48 @@ static int wide_decimal(uint64_t w, int e, double *out)
 static const uint64_t pow10_u64[9] = {1, 10, 100, 1000, 10000, 100000, 1000000, 10000000,
                                       100000000};
 
-/* Up to 8 digits at once from the 8 bytes at p (SWAR): how many of them
-** lead (0..8), their value appended to *v. A byte b is a digit when neither
-** b + 0x46 nor b - 0x30 sets its top bit; a carry or borrow between bytes
-** only starts at a byte that already failed, so the first failure is
-** exact. The k digits are shifted to the low end of the number (zeros
-** before them), neighbours pair up into 2-digit numbers in the even bytes
-** (10 d0 + d1, ...), and two multiplies place the four pairs (x 1e6, 1e4,
-** 1e2, 1) in the upper half. */
-static inline int some_digits(const char *p, uint64_t *v)
+static inline uint64_t load8(const char *p)
 {
     uint64_t x;
     memcpy(&x, p, sizeof x);
+    return x;
+}
+
+/* How many of the 8 bytes of x (in memory order) lead as digits, 0..8,
+** without a branch. A byte b is a digit when neither b + 0x46 nor b - 0x30
+** sets its top bit; a carry or borrow between bytes only starts at a byte
+** that already failed, so the first failure is exact. The flags, moved to
+** bits 8i and with a sentinel at 63, give (ctz + 1) / 8: i, or 8 when every
+** byte is a digit. */
+static inline unsigned lead_digits(uint64_t x)
+{
+    uint64_t bad = ((x + 0x4646464646464646u) | (x - 0x3030303030303030u)) & 0x8080808080808080u;
+    return ((unsigned)__builtin_ctzll(bad >> 7 | (uint64_t)1 << 63) + 1) >> 3;
+}
+
+/* The value of the first k (0..8) digits of x, without a branch: the k
+** digits are shifted to the top of the word (zeros before them; two shifts
+** because one of 64 bits is undefined), neighbours pair up into 2-digit
+** numbers in the even bytes (10 d0 + d1, ...), and two multiplies place the
+** four pairs (x 1e6, 1e4, 1e2, 1) in the upper half. */
+static inline uint64_t digits_value(uint64_t x, unsigned k)
+{
     uint64_t t = x - 0x3030303030303030u;
-    uint64_t bad = ((x + 0x4646464646464646u) | t) & 0x8080808080808080u;
-    int k = bad ? __builtin_ctzll(bad) >> 3 : 8;
-    if (k == 0)
-        return 0;
-    t <<= 8 * (8 - k);
+    unsigned half = 32 - 4 * k;
+    t = t << half << half;
     t = t * 10 + (t >> 8);
     const uint64_t even = 0x000000FF000000FFu;
-    t = ((t & even) * (100 + (1000000ull << 32)) + ((t >> 16) & even) * (1 + (10000ull << 32))) >>
-        32;
-    *v = *v * pow10_u64[k] + t;
+    return ((t & even) * (100 + (1000000ull << 32)) + ((t >> 16) & even) * (1 + (10000ull << 32))) >>
+           32;
+}
+
+/* Up to 8 digits at once from the 8 bytes at p: how many lead, their value
+** appended to *v. */
+static inline unsigned some_digits(const char *p, uint64_t *v)
+{
+    uint64_t x = load8(p);
+    unsigned k = lead_digits(x);
+    *v = *v * pow10_u64[k] + digits_value(x, k);
     return k;
 }
 #else
@@ -111,7 +130,7 @@ static inline const char *digits(const char *p, const char *end, uint64_t *w)
     uint64_t v = *w;
 #if SWAR_DIGITS
     while (end - p >= 8) {
-        int k = some_digits(p, &v);
+        unsigned k = some_digits(p, &v);
         p += k;
         if (k < 8) {
             *w = v;
@@ -187,11 +206,63 @@ static inline const char *plain_decimal(const char *s, const char *end, double *
     return p;
 }
 
+/* How far number() may read ahead of a field's first byte: a sign, 8
+** bytes of integer digits, the point, 16 bytes of fraction and the one
+** after them. */
+#define SHAPE_READ 27
+
+/* A number at the start of [s, limit), as plain_decimal reads it (the same
+** double and the same end wherever both read one), quicker in the shape a
+** pose CSV's numbers are written in: [-]d{1,7}.d{0,15} with at most 19
+** digits, no exponent after it, w <= 2^53. Its digits go 8 at a time with
+** no branch on how many there are (a row's fields change that from one to
+** the next, which a predictor cannot follow), and one test, almost always
+** passed, decides whether the shape held: then w / 10^k is plain_decimal's
+** one correctly rounded division. Everything else goes to plain_decimal.
+** Reads nothing at or past limit: the shape is only tried with SHAPE_READ
+** bytes before it. */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline const char *number(const char *s, const char *limit, double *out)
+{
+#if SWAR_DIGITS
+    if (FLT_EVAL_METHOD == 0 && limit - s >= SHAPE_READ) {
+        unsigned neg = *s == '-';
+        const char *ip = s + neg;
+        uint64_t a = load8(ip);
+        unsigned ki = lead_digits(a);
+        const char *fp = ip + ki + 1;
+        uint64_t b = load8(fp), c = load8(fp + 8);
+        unsigned k1 = lead_digits(b), k2 = lead_digits(c) * (k1 >> 3), kf = k1 + k2;
+        uint64_t w = (digits_value(a, ki) * pow10_u64[k1] + digits_value(b, k1)) * pow10_u64[k2] +
+                     digits_value(c, k2);
+        if (ki - 1u < 7u && ip[ki] == '.' && kf < 16 && ki + kf <= 19 &&
+            (fp[kf] | 0x20) != 'e' && w <= (uint64_t)1 << 53) {
+            double v = (double)w / exact_pow10[kf];
+            *out = neg ? -v : v;
+            return fp + kf;
+        }
+    }
+#endif
+    return plain_decimal(s, limit, out);
+}
+
+/* A field read through number() as a row's fields are, from a copy with
+** room for its look-ahead (the NUL ends the number there as a comma does in
+** a row), so the strtod tests of this function test the rows' reader too;
+** strtod for what that does not read. */
 int skc_csv_number(const char *s, double *out)
 {
-    const char *end = s + strlen(s);
-    if (plain_decimal(s, end, out) == end)
+    size_t n = strlen(s);
+    char pad[64 + SHAPE_READ] = {0};
+    if (n < 64) {
+        memcpy(pad, s, n);
+        if (number(pad, pad + sizeof pad, out) == pad + n)
+            return 1;
+    } else if (plain_decimal(s, s + n, out) == s + n) {
         return 1;
+    }
     char *stop;
     if (!*s)
         return 0;
@@ -218,21 +289,34 @@ _Static_assert(SKC_CSV_SLOTS >= 2 * SKC_MAX_SENSORS && SKC_CSV_SLOTS <= 256 &&
                "SKC_CSV_SLOTS: a power of two, at least twice SKC_MAX_SENSORS, at most 256");
 _Static_assert(SKC_NAME_MAX <= 256, "a name's length must fit name_len's byte");
 
-/* The index of the name (len bytes, no NUL needed), a new one on first
-** sight. The row after sensor i's is usually i + 1's (the first one's after
-** the last): that one name is compared first, the table probed only when
-** it is not the one. The table is never more than half full, so an empty
-** slot ends every probe. */
+/* The index of a name already seen (len bytes, no NUL needed), -1 if none;
+** *slot: where its probe ended. The table is never more than half full, so
+** an empty slot ends every probe. */
+static int find_name(const struct skc_csv *p, const char *name, size_t len, unsigned *slot)
+{
+    unsigned h = name_slot(name, len);
+    while (p->slot[h] && !same_name(p, p->slot[h] - 1, name, len))
+        h = (h + 1) & (SKC_CSV_SLOTS - 1);
+    *slot = h;
+    return (int)p->slot[h] - 1;
+}
+
+/* The row after sensor i's is usually i + 1's (the first one's after the
+** last): that one name is compared first, the table probed only when it is
+** not the one. */
+static void seen(struct skc_csv *p, int i)
+{
+    p->guess = i + 1 < p->n_names ? i + 1 : 0;
+}
+
+/* The index of the name, a new one on first sight. */
 static int sensor_index(struct skc_csv *p, const char *name, size_t len, unsigned *out)
 {
     int i = p->guess;
     if (i >= p->n_names || !same_name(p, i, name, len)) {
-        unsigned h = name_slot(name, len);
-        while (p->slot[h] && !same_name(p, p->slot[h] - 1, name, len))
-            h = (h + 1) & (SKC_CSV_SLOTS - 1);
-        if (p->slot[h]) {
-            i = p->slot[h] - 1;
-        } else {
+        unsigned h;
+        i = find_name(p, name, len, &h);
+        if (i < 0) {
             if (len == 0 || len >= SKC_NAME_MAX || memchr(name, ' ', len)) {
                 fail(p, len ? "sensor name too long or has a space" : "empty sensor name");
                 return 0;
@@ -248,40 +332,96 @@ static int sensor_index(struct skc_csv *p, const char *name, size_t len, unsigne
             p->slot[h] = (unsigned char)(i + 1);
         }
     }
-    p->guess = i + 1 < p->n_names ? i + 1 : 0;
+    seen(p, i);
     *out = (unsigned)i;
     return 1;
 }
 
-/* A row's 9 fields in one pass over [s, end) (the line as it came, not
-** copied, not NUL-terminated): 1 when every number is one plain_decimal
-** reads whole and there are exactly 9 fields. 0 leaves the row to the
-** general path (split, strtod, the first problem's message), which gives
-** the same numbers wherever this one gives any. */
-static int fast_fields(const char *s, const char *end, double v[9], const char **name,
-                       size_t *len)
+/* A row's 9 fields in one pass from s, reading nothing at or past limit:
+** the first byte after the ninth field, or NULL when a number is not one
+** number() reads or a separator is not a comma (the general path then
+** gives the same numbers where there are any, and the first problem's
+** message). The name is the bytes up to the next comma: *name, *len, and
+** *known its index when it is the expected sensor's (compared in place),
+** else -1. A name is searched for no further than SKC_NAME_MAX bytes: a
+** longer one is refused whatever it is, and the general path says why. */
+static const char *fields(const struct skc_csv *p, const char *s, const char *limit,
+                          double v[9], const char **name, size_t *len, int *known)
 {
-    const char *p = s;
-    for (int i = 0; i < 9; i++) {
-        if (i == 1) {
-            const char *c = memchr(p, ',', (size_t)(end - p));
-            if (!c)
-                return 0;
-            *name = p;
-            *len = (size_t)(c - p);
-            p = c + 1;
-            continue;
-        }
-        p = plain_decimal(p, end, &v[i]);
-        if (!p)
-            return 0;
-        if (i == 8)
-            return p == end;
-        if (p == end || *p != ',')
-            return 0;
-        p++;
+    const char *c = number(s, limit, &v[0]);
+    if (!c || c == limit || *c != ',')
+        return NULL;
+    c++;
+    int g = p->guess;
+    size_t n = g < p->n_names ? p->name_len[g] : 0;
+    *name = c;
+    *known = -1;
+    if (g < p->n_names && (size_t)(limit - c) > n && memcmp(c, p->names[g], n) == 0 &&
+        c[n] == ',') {
+        *known = g;
+    } else {
+        size_t room = (size_t)(limit - c) < SKC_NAME_MAX ? (size_t)(limit - c) : SKC_NAME_MAX;
+        const char *comma = memchr(c, ',', room);
+        if (!comma)
+            return NULL;
+        n = (size_t)(comma - c);
     }
-    return 0;
+    *len = n;
+    c += n + 1;
+    for (int i = 2; i < 9; i++) {
+        c = number(c, limit, &v[i]);
+        if (!c || (i < 8 && (c == limit || *c++ != ',')))
+            return NULL;
+    }
+    return c;
+}
+
+/* A good row: the sample, counted. */
+static void put_sample(struct skc_csv *p, const double v[9], unsigned idx,
+                       struct skc_sample *out)
+{
+    memset(out, 0, sizeof *out);
+    out->time_s = v[0];
+    out->sensor = idx;
+    out->t_m[0] = v[2];
+    out->t_m[1] = v[3];
+    out->t_m[2] = v[4];
+    out->form = SKC_ROT_QUAT;
+    for (int i = 0; i < 4; i++)
+        out->q[i] = v[5 + i];
+    p->rows++;
+}
+
+/* A whole row at s in the caller's buffer (up to limit) as line() would
+** read it, without looking for its end first: its fields are read, then
+** its newline must follow (after a CR at most), the line must fit
+** p->line and the name be one already seen. The bytes it used, the
+** newline's included, or 0 (nothing changed) to leave the line to line():
+** comments, blank lines, other trailing bytes, new names, other numbers,
+** bad rows. Such a line has no NUL byte: every byte of it is a number's,
+** a comma, the CR, or a known name's, and no name has one. */
+static size_t fast_row(struct skc_csv *p, const char *s, const char *limit,
+                       struct skc_sample *out)
+{
+    double v[9];
+    const char *name = NULL;
+    size_t len = 0;
+    int idx;
+    const char *e = fields(p, s, limit, v, &name, &len, &idx);
+    if (!e)
+        return 0;
+    if (e < limit && *e == '\r')
+        e++;
+    if (e >= limit || *e != '\n' || (size_t)(e - s) >= sizeof p->line)
+        return 0;
+    if (idx < 0) {
+        unsigned h;
+        if ((idx = find_name(p, name, len, &h)) < 0)
+            return 0;
+    }
+    seen(p, idx);
+    put_sample(p, v, (unsigned)idx, out);
+    return (size_t)(e + 1 - s);
 }
 
 /* One complete line of n bytes, no newline: in p->line, or in the caller's
@@ -310,7 +450,9 @@ static enum skc_feed line(struct skc_csv *p, const char *s, size_t n, struct skc
     double v[9];
     const char *name = NULL;
     size_t name_len = 0;
-    if (!fast_fields(s, s + n, v, &name, &name_len)) {
+    int known = -1;
+    if (fields(p, s, s + n, v, &name, &name_len, &known) != s + n) {
+        known = -1;
         /* the general path, on a NUL-terminated copy split in place */
         if (s != p->line)
             memcpy(p->line, s, n);
@@ -339,19 +481,12 @@ static enum skc_feed line(struct skc_csv *p, const char *s, size_t n, struct skc
         name = field[1];
         name_len = strlen(name);
     }
-    unsigned idx;
-    if (!sensor_index(p, name, name_len, &idx))
+    unsigned idx = (unsigned)known;
+    if (known >= 0)
+        seen(p, known);
+    else if (!sensor_index(p, name, name_len, &idx))
         return SKC_FEED_NONE;
-    memset(out, 0, sizeof *out);
-    out->time_s = v[0];
-    out->sensor = idx;
-    out->t_m[0] = v[2];
-    out->t_m[1] = v[3];
-    out->t_m[2] = v[4];
-    out->form = SKC_ROT_QUAT;
-    for (int i = 0; i < 4; i++)
-        out->q[i] = v[5 + i];
-    p->rows++;
+    put_sample(p, v, idx, out);
     return SKC_FEED_SAMPLE;
 }
 
@@ -424,7 +559,17 @@ static size_t host_feed_many(void *st, const uint8_t *buf, size_t len, struct sk
     *got = SKC_FEED_NONE;
     size_t used = 0;
     while (used < len && !p->fatal) {
-        const uint8_t *at = buf + used, *nl = memchr(at, '\n', len - used);
+        const uint8_t *at = buf + used;
+        if (p->len == 0 && !p->overflow && !p->nul && p->have_header) {
+            size_t k = fast_row(p, (const char *)at, (const char *)buf + len, out);
+            if (k) {
+                p->bytes += k;
+                p->lineno++;
+                *got = SKC_FEED_SAMPLE;
+                return used + k;
+            }
+        }
+        const uint8_t *nl = memchr(at, '\n', len - used);
         size_t run = nl ? (size_t)(nl - at) : len - used;
         int nul = memchr(at, '\0', run) != NULL;
         if (nl && p->len == 0 && !p->overflow && !p->nul && run < sizeof p->line && !nul) {
