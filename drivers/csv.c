@@ -230,17 +230,35 @@ static inline const char *number(const char *s, const char *limit, double *out)
     if (FLT_EVAL_METHOD == 0 && limit - s >= SHAPE_READ) {
         unsigned neg = *s == '-';
         const char *ip = s + neg;
-        uint64_t a = load8(ip);
-        unsigned ki = lead_digits(a);
+        unsigned ki;
+        uint64_t vi;
+        if (ip[1] == '.' && (unsigned)(ip[0] - '0') < 10u) {
+            ki = 1;
+            vi = (uint64_t)(ip[0] - '0');
+        } else {
+            uint64_t a = load8(ip);
+            ki = lead_digits(a);
+            vi = digits_value(a, ki);
+        }
         const char *fp = ip + ki + 1;
-        uint64_t b = load8(fp), c = load8(fp + 8);
-        unsigned k1 = lead_digits(b), k2 = lead_digits(c) * (k1 >> 3), kf = k1 + k2;
-        uint64_t w = (digits_value(a, ki) * pow10_u64[k1] + digits_value(b, k1)) * pow10_u64[k2] +
-                     digits_value(c, k2);
+        uint64_t b = load8(fp);
+        unsigned k1 = lead_digits(b), kf = k1;
+        uint64_t w = vi * pow10_u64[k1] + digits_value(b, k1);
+        if (k1 == 8) {
+            uint64_t c = load8(fp + 8);
+            unsigned k2 = lead_digits(c);
+            w = w * pow10_u64[k2] + digits_value(c, k2);
+            kf += k2;
+        }
         if (ki - 1u < 7u && ip[ki] == '.' && kf < 16 && ki + kf <= 19 &&
             (fp[kf] | 0x20) != 'e' && w <= (uint64_t)1 << 53) {
+            /* the sign by its bit: a branch on it would be mispredicted on
+            ** half the fields of a take */
             double v = (double)w / exact_pow10[kf];
-            *out = neg ? -v : v;
+            uint64_t bits;
+            memcpy(&bits, &v, sizeof bits);
+            bits ^= (uint64_t)neg << 63;
+            memcpy(out, &bits, sizeof bits);
             return fp + kf;
         }
     }
@@ -376,11 +394,14 @@ static const char *fields(const struct skc_csv *p, const char *s, const char *li
     return c;
 }
 
-/* A good row: the sample, counted. */
+/* A good row: the sample, counted. Copied over from a blank one, not
+** memset: a memset of this size is a string instruction, slow to start,
+** and the unused R and the padding must still be zeros. */
 static void put_sample(struct skc_csv *p, const double v[9], unsigned idx,
                        struct skc_sample *out)
 {
-    memset(out, 0, sizeof *out);
+    static const struct skc_sample blank;
+    *out = blank;
     out->time_s = v[0];
     out->sensor = idx;
     out->t_m[0] = v[2];
