@@ -56,8 +56,16 @@ static int wide_decimal(uint64_t w, int e, double *out)
 #if LDBL_MANT_DIG == 64
     long double x = (long double)w, p = (long double)exact_pow10[e < 0 ? -e : e];
     x = e < 0 ? x / p : x * p;
+    uint64_t bits;
+#if defined(__x86_64__) || defined(__i386__)
+    /* x87's format stores the 64-bit significand, leading 1 included, in
+    ** its first 8 bytes: the value frexpl and ldexpl would give (x is
+    ** normal here), without two calls into libm */
+    memcpy(&bits, &x, sizeof bits);
+#else
     int ex;
-    uint64_t bits = (uint64_t)ldexpl(frexpl(x, &ex), 64);
+    bits = (uint64_t)ldexpl(frexpl(x, &ex), 64);
+#endif
     if ((bits & 0x7ff) == 0x400)
         return 0;
     *out = (double)x;
