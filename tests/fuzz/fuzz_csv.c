@@ -8,9 +8,10 @@
 ** together never more than the lines read; a fatal header delivers nothing
 ** and is counted; the first error NUL-terminated and set as soon as
 ** anything was refused; line numbers count newlines. Then the same input
-** through the driver table's bulk path (skc_parser_feed_many, in chunks of
-** 1 to 64 bytes the input's own bytes choose): the same samples, counters
-** and first error as byte by byte.
+** through the driver table's bulk path (skc_parser_feed_many), in chunks of
+** 1 to 64 bytes the input's own bytes choose and as one buffer (its rows
+** read where they lie, up to its last byte and never past it): the same
+** samples, counters and first error as byte by byte.
 */
 #include "fuzz_common.h"
 
@@ -22,16 +23,18 @@ static struct skc_parser g_bulk;
 enum { KEEP = 4096 };
 static struct skc_sample g_one[KEEP];
 
-/* The bytes again in chunks through skc_parser_feed_many; the samples, the
-** counters and the error must be those of the byte-by-byte run. */
-static void check_bulk(const struct skc_csv *p, const uint8_t *data, size_t size, uint64_t n)
+/* The bytes again through skc_parser_feed_many, in chunks (whole: each
+** call given the rest); the samples, the counters and the error must be
+** those of the byte-by-byte run. */
+static void check_bulk(const struct skc_csv *p, const uint8_t *data, size_t size, uint64_t n,
+                       int whole)
 {
     struct skc_parser *q = &g_bulk;
     FZ_CHECK(skc_parser_init(q, "csv", NULL) == SKC_OK);
     uint64_t k = 0;
     struct skc_sample s;
     for (size_t i = 0; i < size;) {
-        size_t chunk = 1 + data[i] % 64;
+        size_t chunk = whole ? size - i : 1 + (size_t)data[i] % 64;
         if (chunk > size - i)
             chunk = size - i;
         enum skc_feed got;
@@ -101,7 +104,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         check_sample(p, &s);
     }
     FZ_CHECK(p->rows == delivered);
-    check_bulk(p, data, size, delivered);
+    check_bulk(p, data, size, delivered, 0);
+    check_bulk(p, data, size, delivered, 1);
     FZ_CHECK(p->lineno <= newlines + 1);
     FZ_CHECK(p->rows + p->bad_rows <= p->lineno);
     FZ_CHECK(p->n_names >= 0 && p->n_names <= SKC_MAX_SENSORS);
