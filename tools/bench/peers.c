@@ -191,6 +191,35 @@ static double run_stream(enum skc_hier_mode mode, int keep)
     return dt;
 }
 
+/* CSV bytes -> samples, the reader alone (the driver table's "csv" row, in
+** bulk as skc_stream feeds it); returns seconds. The samples are summed so
+** that none of the reading can be left out. */
+static double run_reader(void)
+{
+    static struct skc_parser p;
+    if (skc_parser_init(&p, "csv", NULL) != SKC_OK)
+        die("parser");
+    struct skc_sample s;
+    uint64_t n = 0;
+    double sum = 0.0, t0 = skc_measure_now_s();
+    for (size_t at = 0; at < csv_len;) {
+        enum skc_feed got;
+        at += skc_parser_feed_many(&p, csv_bytes + at, csv_len - at, &s, &got);
+        if (got == SKC_FEED_SAMPLE) {
+            n++;
+            sum += s.time_s + s.t_m[0] + s.q[3];
+        }
+    }
+    if (skc_parser_finish(&p, &s) == SKC_FEED_SAMPLE)
+        n++;
+    double dt = skc_measure_now_s() - t0;
+    struct skc_driver_stats st;
+    skc_parser_stats(&p, &st);
+    if (st.records != n || st.bad_records != 0 || !isfinite(sum))
+        die("the reader refused a row");
+    return dt;
+}
+
 static double run_solve(void)
 {
     double t0 = skc_measure_now_s();
@@ -687,7 +716,7 @@ int main(int argc, char **argv)
            (unsigned long long)corrected);
 
     double st_g = 1e9, st_i = 1e9, so_g = 1e9, so_i = 1e9, me_g = 1e9, me_i = 1e9;
-    double ac_g = 1e9, ac_i = 1e9;
+    double ac_g = 1e9, ac_i = 1e9, rd = 1e9;
     static struct answer sk_g, sk_i;
     static double sk_rms[SKC_MAX_PAIRS];
     for (int rep = 0; rep < REPS; rep++) {
@@ -703,6 +732,8 @@ int main(int argc, char **argv)
         me_i = best_of(me_i, run_memory(SKC_HIER_INFER));
         ac_g = best_of(ac_g, run_accumulate(SKC_HIER_GIVEN));
         ac_i = best_of(ac_i, run_accumulate(SKC_HIER_INFER));
+        for (int k = 0; k < 3; k++)
+            rd = best_of(rd, run_reader());
     }
     /* the peers: the stacked SVD and the normal equations, on each library */
     struct peer_run {
@@ -774,6 +805,16 @@ int main(int argc, char **argv)
            1e9 * (me_g - ac_g) / (double)samples, 1e9 * (me_i - ac_i) / (double)samples);
     printf("  %-50s %9.1f MB/s %9.1f MB/s\n", "CSV bytes -> answer, throughput",
            (double)csv_len / 1e6 / (st_g + so_g), (double)csv_len / 1e6 / (st_i + so_i));
+    printf("  %-50s %11.3f ms %9.1f MB/s\n", "CSV bytes -> samples: the reader alone", 1e3 * rd,
+           (double)csv_len / 1e6 / rd);
+    row_ms("  bytes -> frames in (stream minus in memory)", st_g - me_g, st_i - me_i);
+    {
+        /* the calibrator's per-sample work (validation and the rest of
+        ** skc_calib_add_frame beside the method) at its goal instead */
+        double at40 = 40e-9 * (double)samples;
+        row_ms("CSV bytes -> answer, per-sample work at 40 ns",
+               st_g + so_g - (me_g - ac_g) + at40, st_i + so_i - (me_i - ac_i) + at40);
+    }
     printf("peers: per pair stack Q, d, solve, pinv, residual (+ Prim), poses in memory\n"
            "  (dsyrk+dsyev: Q^T Q by dsyrk, Q^T d by dgemv, eigen-decomposition by dsyev)\n");
     for (int r = 0; r < 4; r++) {
