@@ -247,6 +247,8 @@ static inline const char *number(const char *s, const char *limit, double *out)
             uint64_t a = load8(ip);
             ki = lead_digits(a);
             vi = digits_value(a, ki);
+            if (ki - 1u >= 7u || ip[ki] != '.')
+                return plain_decimal(s, limit, out);
         }
         const char *fp = ip + ki + 1;
         uint64_t b = load8(fp);
@@ -258,8 +260,7 @@ static inline const char *number(const char *s, const char *limit, double *out)
             w = w * pow10_u64[k2] + digits_value(c, k2);
             kf += k2;
         }
-        if (ki - 1u < 7u && ip[ki] == '.' && kf < 16 && ki + kf <= 19 &&
-            (fp[kf] | 0x20) != 'e' && w <= (uint64_t)1 << 53) {
+        if (kf < 16 && ki + kf <= 19 && (fp[kf] | 0x20) != 'e' && w <= (uint64_t)1 << 53) {
             /* the sign by its bit: a branch on it would be mispredicted on
             ** half the fields of a take */
             double v = (double)w / exact_pow10[kf];
