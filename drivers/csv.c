@@ -4,11 +4,12 @@
 ** Lines are collected up to SKC_CSV_LINE_MAX bytes (longer ones are refused
 ** whole) and must have exactly 9 fields. Numbers are what strtod gives (the
 ** C locale: skelcal never calls setlocale) and must use the whole field. A
-** row whose numbers are all plain decimals is read in one pass where it lies
-** (in the caller's buffer when the bulk feed has it whole), digits 8 at a
-** time, without strtod; any other row is copied, split at its commas and
-** read field by field, strtod where needed, to the same doubles and with
-** the first problem's message. Validation of the values themselves (NaN,
+** row whose numbers are all plain decimals is read in one pass where it lies,
+** digits 8 at a time, without strtod: in the bulk feed straight from the
+** caller's buffer, its end found by reading it (no search for the newline
+** first). Any other row is copied, split at its commas and read field by
+** field, strtod where needed, to the same doubles and with the first
+** problem's message. Validation of the values themselves (NaN,
 ** quaternion norm, jumps) is not the reader's job: src/pose.c does it for
 ** every source alike.
 */
@@ -222,11 +223,13 @@ static inline const char *plain_decimal(const char *s, const char *end, double *
 /* A number at the start of [s, limit), as plain_decimal reads it (the same
 ** double and the same end wherever both read one), quicker in the shape a
 ** pose CSV's numbers are written in: [-]d{1,7}.d{0,15} with at most 19
-** digits, no exponent after it, w <= 2^53. Its digits go 8 at a time with
-** no branch on how many there are (a row's fields change that from one to
-** the next, which a predictor cannot follow), and one test, almost always
-** passed, decides whether the shape held: then w / 10^k is plain_decimal's
-** one correctly rounded division. Everything else goes to plain_decimal.
+** digits, no exponent after it, w <= 2^53. Its digits go 8 at a time, and
+** how many there are decides no branch (a row's fields change that from one
+** to the next, which a predictor cannot follow) but two the data predict
+** well: one integer digit or more, more than 8 fraction digits or not. One
+** test, almost always passed, decides whether the shape held: then w / 10^k
+** is plain_decimal's one correctly rounded division. Everything else goes
+** to plain_decimal.
 ** Reads nothing at or past limit: the shape is only tried with SHAPE_READ
 ** bytes before it. */
 #if defined(__GNUC__)
@@ -580,8 +583,9 @@ static enum skc_feed host_feed(void *st, uint8_t byte, struct skc_sample *out)
 /* skc_csv_feed over buf: the bytes before a newline are what skc_csv_feed
 ** does with each (kept up to the line's capacity, overflow and NUL noted)
 ** done for the run at once; the newline itself goes through skc_csv_feed.
-** A whole line in buf that fits the line and has no NUL byte is read where
-** it is, not copied. */
+** At the start of a line, fast_row reads the usual row where it is; failing
+** that, a whole line in buf that fits the line and has no NUL byte is still
+** read where it is, not copied. */
 static size_t host_feed_many(void *st, const uint8_t *buf, size_t len, struct skc_sample *out,
                              enum skc_feed *got)
 {
