@@ -172,12 +172,20 @@ static void calib_setup(enum skc_hier_mode mode)
                 die("hierarchy");
 }
 
-/* CSV bytes -> stream -> calibrator; returns seconds (without the solve). */
+/* The take is solved every second of take time inside the stream, as
+** skelcal-solve and skelcald do by default (--solve-interval): once its
+** joints settle, the early-seconds store of held frames (src/outlier.c)
+** goes idle, as in a real take. */
+#define SOLVE_EVERY_S 1.0
+
+/* CSV bytes -> stream -> calibrator, solved on the take's cadence; returns
+** seconds (without the final solve). */
 static double run_stream(enum skc_hier_mode mode, int keep)
 {
     calib_setup(mode);
     if (skc_stream_init(&stream, &cal, "csv", NULL, NULL, 0, 0.0) != SKC_OK)
         die("stream");
+    stream.solve_interval_s = SOLVE_EVERY_S;
     if (keep) {
         stream.on_frame = keep_frame;
         nkept = 0;
@@ -228,11 +236,15 @@ static double run_solve(void)
     return skc_measure_now_s() - t0;
 }
 
-/* The same frames from memory: validate + accumulate, no parsing. */
-static double run_memory(enum skc_hier_mode mode)
+/* The same frames from memory: validate + accumulate, no parsing, solved
+** on the same cadence as the stream (drivers/stream.c); returns seconds,
+** *solves_s the part of them the take's solves took. */
+static double run_memory(enum skc_hier_mode mode, double *solves_s)
 {
     static struct skc_frame f;
+    uint64_t solved_k = 0;
     calib_setup(mode);
+    *solves_s = 0.0;
     double t0 = skc_measure_now_s();
     for (size_t k = 0; k < nkept; k++) {
         f.present = raw_present[k];
@@ -245,6 +257,14 @@ static double run_memory(enum skc_hier_mode mode)
             }
         if (skc_calib_add_frame(&cal, &f) != SKC_OK)
             die("add_frame");
+        double grid = floor((f.time_s - cal.first_time_s) / SOLVE_EVERY_S + 1e-9);
+        if (cal.frames > 0 && grid > (double)solved_k) {
+            solved_k = (uint64_t)grid;
+            double s0 = skc_measure_now_s();
+            if (skc_calib_solve(&cal) != SKC_OK)
+                die("solve");
+            *solves_s += skc_measure_now_s() - s0;
+        }
     }
     return skc_measure_now_s() - t0;
 }
@@ -710,6 +730,7 @@ int main(int argc, char **argv)
 
     double st_g = 1e9, st_i = 1e9, so_g = 1e9, so_i = 1e9, me_g = 1e9, me_i = 1e9;
     double ac_g = 1e9, ac_i = 1e9, rd = 1e9;
+    double mv_g = 1e9, mv_i = 1e9; /* in memory less the take's own solves */
     static struct answer sk_g, sk_i;
     static double sk_rms[SKC_MAX_PAIRS];
     for (int rep = 0; rep < REPS; rep++) {
@@ -721,8 +742,12 @@ int main(int argc, char **argv)
         for (int k = 0; k < SOLVES / 10; k++)
             so_i = best_of(so_i, run_solve());
         answer_of_calib(&sk_i);
-        me_g = best_of(me_g, run_memory(SKC_HIER_GIVEN));
-        me_i = best_of(me_i, run_memory(SKC_HIER_INFER));
+        double sv, t = run_memory(SKC_HIER_GIVEN, &sv);
+        me_g = best_of(me_g, t);
+        mv_g = best_of(mv_g, t - sv);
+        t = run_memory(SKC_HIER_INFER, &sv);
+        me_i = best_of(me_i, t);
+        mv_i = best_of(mv_i, t - sv);
         ac_g = best_of(ac_g, run_accumulate(SKC_HIER_GIVEN));
         ac_i = best_of(ac_i, run_accumulate(SKC_HIER_INFER));
         for (int k = 0; k < 3; k++)
@@ -789,13 +814,14 @@ int main(int argc, char **argv)
     printf("skelcal (streaming: O(1) per frame, no frame kept)\n");
     row_ms("CSV bytes -> skc_stream -> calibrator", st_g, st_i);
     row_ms("  + skc_calib_solve", st_g + so_g, st_i + so_i);
-    row_ms("samples in memory: validate + accumulate + solve", me_g + so_g, me_i + so_i);
+    row_ms("samples in memory: validate + accumulate + solve", mv_g + so_g, mv_i + so_i);
+    row_ms("the take's own solves, every 1 s (in the CSV rows)", me_g - mv_g, me_i - mv_i);
     row_ms("poses in memory: accumulate + solve (the method)", ac_g + so_g, ac_i + so_i);
     row_ms("skc_calib_solve alone (what each answer costs)", so_g, so_i);
     printf("skelcal per sample and per byte (%llu samples, %.1f MB)\n",
            (unsigned long long)samples, (double)csv_len / 1e6);
     printf("  %-50s %11.1f ns %11.1f ns\n", "validation / sample (in memory, minus the method)",
-           1e9 * (me_g - ac_g) / (double)samples, 1e9 * (me_i - ac_i) / (double)samples);
+           1e9 * (mv_g - ac_g) / (double)samples, 1e9 * (mv_i - ac_i) / (double)samples);
     printf("  %-50s %9.1f MB/s %9.1f MB/s\n", "CSV bytes -> answer, throughput",
            (double)csv_len / 1e6 / (st_g + so_g), (double)csv_len / 1e6 / (st_i + so_i));
     printf("  %-50s %11.3f ms %9.1f MB/s\n", "CSV bytes -> samples: the reader alone", 1e3 * rd,
@@ -806,7 +832,7 @@ int main(int argc, char **argv)
         ** skc_calib_add_frame beside the method) at its goal instead */
         double at40 = 40e-9 * (double)samples;
         row_ms("CSV bytes -> answer, per-sample work at 40 ns",
-               st_g + so_g - (me_g - ac_g) + at40, st_i + so_i - (me_i - ac_i) + at40);
+               st_g + so_g - (mv_g - ac_g) + at40, st_i + so_i - (mv_i - ac_i) + at40);
     }
     printf("peers: per pair stack Q, d, solve, pinv, residual (+ Prim), poses in memory\n"
            "  (dsyrk+dsyev: Q^T Q by dsyrk, Q^T d by dgemv, eigen-decomposition by dsyev)\n");
@@ -831,8 +857,8 @@ int main(int argc, char **argv)
     printf("ratios (peer / skelcal, same work)\n");
     row_x("LAPACKE / skelcal, poses in memory: the method", lp_g / (ac_g + so_g),
           lp_i / (ac_i + so_i));
-    row_x("LAPACKE / skelcal validate + accumulate + solve", lp_g / (me_g + so_g),
-          lp_i / (me_i + so_i));
+    row_x("LAPACKE / skelcal validate + accumulate + solve", lp_g / (mv_g + so_g),
+          lp_i / (mv_i + so_i));
     row_x("LAPACKE / skelcal from CSV bytes (parse included)", lp_g / (st_g + so_g),
           lp_i / (st_i + so_i));
     row_x("LAPACKE / skc_calib_solve alone (per answer)", lp_g / so_g, lp_i / so_i);
@@ -848,15 +874,15 @@ int main(int argc, char **argv)
     if (np.ran) {
         row_x("NumPy compute / skelcal, poses in memory: method", np.given_s / (ac_g + so_g),
               np.infer_s / (ac_i + so_i));
-        row_x("NumPy compute / skelcal validate + acc. + solve", np.given_s / (me_g + so_g),
-              np.infer_s / (me_i + so_i));
+        row_x("NumPy compute / skelcal validate + acc. + solve", np.given_s / (mv_g + so_g),
+              np.infer_s / (mv_i + so_i));
         row_x("NumPy parse + compute / skelcal from CSV bytes", (np.parse_s + np.given_s) /
                                                                     (st_g + so_g),
               (np.parse_s + np.infer_s) / (st_i + so_i));
         row_x("NumPy compute / LAPACKE solve", np.given_s / lp_g, np.infer_s / lp_i);
     }
     {
-        double val = 1e9 * (me_g - ac_g) / (double)samples, csv = st_g + so_g;
+        double val = 1e9 * (mv_g - ac_g) / (double)samples, csv = st_g + so_g;
         printf("against the targets (given hierarchy)\n");
         printf("  %-50s %11.1f ns %14s  %s\n", "validation per sample", val, "<= 40 ns",
                val <= 40.0 ? "met" : "NOT met");
