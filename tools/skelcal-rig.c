@@ -641,6 +641,14 @@ int main(int argc, char **argv)
             fl.hangup_done = 1;
             if (fl.unplug)
                 unplugged_at = t_stream; /* when frame 0 was due: its clock runs on */
+            if (fast) {
+                /* at --fast the host reads behind the rig: it reads what was
+                ** sent before the line goes, so that the frames a hang-up
+                ** loses are the fault's, not the machine's speed */
+                double until = skc_cli_mono_s() + 2.0;
+                while (outq_len + unread(&pt) > 0 && !skc_cli_stop && skc_cli_mono_s() < until)
+                    pump(skc_cli_mono_s() + 0.005);
+            }
             pty_close(&pt);
             /* gone from the link too: a closed pty's number is soon another
             ** program's, and a host must not reach that one meanwhile */
