@@ -70,6 +70,9 @@ static void put_event(struct out *o, const struct skc_slip_event *e)
     put_f(o, e->shift_m);
     put_fs(o, e->shift, 3);
     put_i(o, e->side_moved);
+    put_i(o, e->found_at_end);
+    put_i(o, e->transient);
+    put_f(o, e->end_s);
     put_i(o, e->n_joints);
     for (int k = 0; k < SKC_SLIP_SEG_MAX; k++) {
         const struct skc_slip_segment *s = &e->before[k];
@@ -132,7 +135,7 @@ static void put_outlier(struct out *o, const struct skc_outlier *ol, int n)
     }
 }
 
-#define EVENT_BYTES (4 + 4 * 8 + 3 * 8 + 4 + 4 + SKC_SLIP_SEG_MAX * (4 * 4 + 8 * 8 + 8))
+#define EVENT_BYTES (4 + 4 * 8 + 3 * 8 + 4 + 4 + 4 + 8 + 4 + SKC_SLIP_SEG_MAX * (4 * 4 + 8 * 8 + 8))
 #define PAIR_BYTES (4 + 28 * 8 + 8)
 
 /* A sensor's pose track and outlier counts: 8 ints, 3 + 1 + 3 + 1 + 1 + 3 + 1 +
@@ -164,13 +167,120 @@ static void put_track(struct out *o, const struct skc_pose_track *t, unsigned ru
     put_i(o, (int)j_run);
 }
 
+/* The last solve's results and the slip watch built on them: a resumed take
+** judges its next frames (outliers, slips) with the fit the uninterrupted
+** take had, and its next solve counts stable[] from the same point. */
+static const char *const whys[] = {"too few frames", "no relative rotation",
+                                   "restarted after a slip"};
+#define N_WHYS (int)(sizeof whys / sizeof whys[0])
+#define JOINT_BYTES (4 + 4 + 12 * 8 + 4 + 3 * 8 + 3 * 8 + 6 * 8 + 36 * 8 + 4 + 8)
+#define PAIRSUM_BYTES (28 * 8 + 8)
+#define BLOCK_BYTES (PAIRSUM_BYTES + 6 * 8 + 4 + 8)
+#define WATCH_BYTES (4 + (1 + SKC_SLIP_BLOCKS) * BLOCK_BYTES + 5 * 4 + 7 * 8)
+#define SOLVE_BYTES(n)                                                                         \
+    (5 * 4 + 3 * 4 + (size_t)(n) * (3 * 4 + 4 + JOINT_BYTES) + (size_t)SKC_MAX_PAIRS * 8 +     \
+     (size_t)(n) * WATCH_BYTES + 4 + EVENT_BYTES + 8 + 3 * 4 +                                 \
+     (size_t)SKC_SLIP_SEG_MAX * PAIRSUM_BYTES + EVENT_BYTES)
+
+static void put_pairsum(struct out *o, const struct skc_pair *p)
+{
+    put_fs(o, p->A, 21);
+    put_fs(o, p->b, 6);
+    put_f(o, p->dd);
+    put_u(o, p->n, 8);
+}
+
+static void put_joint(struct out *o, const struct skc_joint *j, int why)
+{
+    put_i(o, (int)j->type);
+    put_i(o, why);
+    put_fs(o, j->c, 3);
+    put_fs(o, j->l, 3);
+    put_fs(o, j->axis_c, 3);
+    put_fs(o, j->axis_l, 3);
+    put_i(o, (int)j->rule);
+    put_f(o, j->shift_m);
+    put_f(o, j->rms_m);
+    put_f(o, j->sigma_m);
+    put_fs(o, j->weak_c, 3);
+    put_fs(o, j->sv, 6);
+    put_fs(o, j->V, 36);
+    put_i(o, j->rank);
+    put_u(o, j->n, 8);
+}
+
+static void put_block(struct out *o, const struct skc_slip_block *b)
+{
+    put_pairsum(o, &b->pair);
+    put_fs(o, b->m_c, 3);
+    put_fs(o, b->m_p, 3);
+    put_u(o, b->n, 4);
+    put_f(o, b->t0_s);
+}
+
+/* 0 when a joint's reason is none of those the library gives. */
+static int put_solve(struct out *o, const struct skc_calib *c)
+{
+    put_i(o, c->solved);
+    put_i(o, c->complete);
+    put_i(o, c->settled);
+    put_i(o, c->weigh_next);
+    put_i(o, c->weighed);
+    put_i(o, c->tree.n);
+    put_i(o, c->tree.root);
+    put_i(o, c->tree.components);
+    for (int i = 0; i < c->n; i++) {
+        int why = 0;
+        if (c->joint[i].why) {
+            while (why < N_WHYS && strcmp(whys[why], c->joint[i].why) != 0)
+                why++;
+            if (why == N_WHYS)
+                return 0;
+            why++;
+        }
+        put_i(o, c->tree.parent[i]);
+        put_i(o, c->tree.order[i]);
+        put_i(o, c->tree.component[i]);
+        put_i(o, c->stable[i]);
+        put_joint(o, &c->joint[i], why);
+    }
+    for (int k = 0; k < SKC_MAX_PAIRS; k++)
+        put_f(o, c->weight[k]);
+    for (int i = 0; i < c->n; i++) {
+        const struct skc_slip_joint *w = &c->slip.j[i];
+        put_i(o, w->parent);
+        put_block(o, &w->cur);
+        for (int k = 0; k < SKC_SLIP_BLOCKS; k++)
+            put_block(o, &w->ring[k]);
+        put_i(o, w->head);
+        put_i(o, w->filled);
+        put_i(o, w->quiet);
+        put_i(o, w->over);
+        put_i(o, w->flagged);
+        put_f(o, w->base2);
+        put_fs(o, w->win_c, 3);
+        put_fs(o, w->win_p, 3);
+    }
+    const struct skc_slip_pending *pd = &c->slip.pending;
+    put_i(o, pd->active);
+    put_event(o, &pd->ev);
+    put_f(o, pd->deadline_s);
+    put_i(o, pd->windows);
+    put_i(o, pd->agree);
+    put_i(o, SKC_SLIP_SEG_MAX);
+    for (int k = 0; k < SKC_SLIP_SEG_MAX; k++)
+        put_pairsum(o, &pd->shadow[k]);
+    put_event(o, &c->slip.last_transient);
+    return 1;
+}
+
 size_t skc_checkpoint_max_size(void)
 {
     return HEADER + 12 + (size_t)SKC_MAX_SENSORS * (SKC_NAME_MAX + 4 + 24 + TRACK_BYTES) + 8 + 16 +
            2 * (4 + 8 * SKC_POSE_REASONS) + 4 + (size_t)SKC_MAX_PAIRS * PAIR_BYTES + 24 +
            2 * SKC_MAX_SENSORS + 4 + (size_t)SKC_MAX_SLIPS * EVENT_BYTES + OUTLIER_BYTES +
            (size_t)SKC_MAX_SENSORS * COURSE_BYTES + (size_t)SKC_OUTLIER_HOLD * HELD_BYTES + 4 +
-           SKC_CHECKPOINT_SESSION_MAX;
+           SKC_CHECKPOINT_SESSION_MAX + SOLVE_BYTES(SKC_MAX_SENSORS);
 }
 
 skc_status skc_checkpoint_encode(const struct skc_calib *c, uint8_t *buf, size_t cap,
@@ -241,6 +351,8 @@ skc_status skc_checkpoint_encode_session(const struct skc_calib *c, const char *
     for (int k = 0; k < c->slip.n_events; k++)
         put_event(&o, &c->slip.ev[k]);
     put_outlier(&o, &c->outlier, c->n);
+    if (!put_solve(&o, c))
+        return SKC_ERR_ARG;
     put_u(&o, slen, 4);
     for (size_t k = 0; k < slen; k++)
         put_u(&o, (uint8_t)session[k], 1);
@@ -342,6 +454,9 @@ static void get_event(struct in *i, struct skc_slip_event *e)
     e->shift_m = get_f(i);
     get_fs(i, e->shift, 3);
     e->side_moved = get_i(i);
+    e->found_at_end = get_i(i);
+    e->transient = get_i(i);
+    e->end_s = get_f(i);
     e->n_joints = get_i(i);
     for (int k = 0; k < SKC_SLIP_SEG_MAX; k++) {
         struct skc_slip_segment *s = &e->before[k];
@@ -430,6 +545,136 @@ static skc_status get_outlier(struct in *i, struct skc_outlier *ol, int n, uint6
                 return refuse(err, errcap, "a held pose is impossible");
         }
     }
+    return SKC_OK;
+}
+
+static void get_pairsum(struct in *i, struct skc_pair *p)
+{
+    get_fs(i, p->A, 21);
+    get_fs(i, p->b, 6);
+    p->dd = get_f(i);
+    p->n = get_u(i, 8);
+}
+
+/* put_joint's reverse; 0 when its type, rule, reason or rank is impossible. */
+static int get_joint(struct in *i, struct skc_joint *j)
+{
+    int type = get_i(i), why = get_i(i);
+    get_fs(i, j->c, 3);
+    get_fs(i, j->l, 3);
+    get_fs(i, j->axis_c, 3);
+    get_fs(i, j->axis_l, 3);
+    int rule = get_i(i);
+    j->shift_m = get_f(i);
+    j->rms_m = get_f(i);
+    j->sigma_m = get_f(i);
+    get_fs(i, j->weak_c, 3);
+    get_fs(i, j->sv, 6);
+    get_fs(i, j->V, 36);
+    j->rank = get_i(i);
+    j->n = get_u(i, 8);
+    if (type < SKC_JOINT_UNDETERMINED || type > SKC_JOINT_HINGE || rule < 0 ||
+        rule > SKC_CENTRE_MIDPOINT || why < 0 || why > N_WHYS || j->rank < 0 || j->rank > 6)
+        return 0;
+    j->type = (enum skc_joint_type)type;
+    j->rule = (enum skc_centre_rule)rule;
+    j->why = why ? whys[why - 1] : NULL;
+    for (int a = 0; a < 3; a++)
+        if (type != SKC_JOINT_UNDETERMINED && (!isfinite(j->c[a]) || !isfinite(j->l[a])))
+            return 0;
+    return 1;
+}
+
+static int get_block(struct in *i, struct skc_slip_block *b)
+{
+    get_pairsum(i, &b->pair);
+    get_fs(i, b->m_c, 3);
+    get_fs(i, b->m_p, 3);
+    b->n = (uint32_t)get_u(i, 4);
+    b->t0_s = get_f(i);
+    return b->pair.n == 0 || skc_pair_plausible(&b->pair);
+}
+
+/* put_solve's reverse, into a calibrator whose sensors are read (n). */
+static skc_status get_solve(struct in *i, struct skc_calib *c, char *err, size_t errcap)
+{
+    int n = c->n;
+    c->solved = get_i(i);
+    c->complete = get_i(i);
+    c->settled = get_i(i);
+    c->weigh_next = get_i(i);
+    c->weighed = get_i(i);
+    c->tree.n = get_i(i);
+    c->tree.root = get_i(i);
+    c->tree.components = get_i(i);
+    int np = n * (n - 1) / 2;
+    if ((c->solved & ~1) || (c->complete & ~1) || (c->settled & ~1) || c->weigh_next < 0 ||
+        c->weigh_next > np || c->weighed < 0 || c->weighed > np ||
+        (c->solved && c->tree.n != n) || c->tree.n < 0 || c->tree.n > n ||
+        c->tree.root < -1 || c->tree.root >= n || c->tree.components < 0 ||
+        c->tree.components > n)
+        return refuse(err, errcap, "the last solve's tree is impossible");
+    for (int s = 0; s < n; s++) {
+        c->tree.parent[s] = get_i(i);
+        c->tree.order[s] = get_i(i);
+        c->tree.component[s] = get_i(i);
+        c->stable[s] = get_i(i);
+        /* a tree never built is all zeros */
+        if (c->tree.parent[s] < -1 || c->tree.parent[s] >= n ||
+            (c->tree.n > 0 && c->tree.parent[s] == s) ||
+            c->tree.order[s] < 0 || c->tree.order[s] >= n || c->tree.component[s] < 0 ||
+            c->tree.component[s] >= (n > 0 ? n : 1) || c->stable[s] < 0)
+            return refuse(err, errcap, "the last solve's tree is impossible");
+        if (!get_joint(i, &c->joint[s]))
+            return refuse(err, errcap, "a joint of the last solve is impossible");
+    }
+    for (int k = 0; k < SKC_MAX_PAIRS; k++) {
+        c->weight[k] = get_f(i);
+        if (isnan(c->weight[k]) || c->weight[k] < 0.0)
+            return refuse(err, errcap, "a pair's weight is impossible");
+    }
+    for (int s = 0; s < n; s++) {
+        struct skc_slip_joint *w = &c->slip.j[s];
+        w->parent = get_i(i);
+        int ok = get_block(i, &w->cur);
+        for (int k = 0; k < SKC_SLIP_BLOCKS; k++)
+            ok &= get_block(i, &w->ring[k]);
+        w->head = get_i(i);
+        w->filled = get_i(i);
+        w->quiet = get_i(i);
+        w->over = get_i(i);
+        w->flagged = get_i(i);
+        w->base2 = get_f(i);
+        get_fs(i, w->win_c, 3);
+        get_fs(i, w->win_p, 3);
+        if (!ok || w->parent < -1 || w->parent >= n || w->parent == s || w->head < 0 ||
+            w->head >= SKC_SLIP_BLOCKS || w->filled < 0 || w->filled > SKC_SLIP_BLOCKS ||
+            w->quiet < 0 || w->over < 0 || (w->flagged & ~1) || !(w->base2 >= 0.0) ||
+            !isfinite(w->base2))
+            return refuse(err, errcap, "a joint's slip watch is impossible");
+    }
+    struct skc_slip_pending *pd = &c->slip.pending;
+    pd->active = get_i(i);
+    get_event(i, &pd->ev);
+    pd->deadline_s = get_f(i);
+    pd->windows = get_i(i);
+    pd->agree = get_i(i);
+    if (get_i(i) != SKC_SLIP_SEG_MAX)
+        return refuse(err, errcap, "another number of slip segments");
+    int ok = 1;
+    for (int k = 0; k < SKC_SLIP_SEG_MAX; k++) {
+        get_pairsum(i, &pd->shadow[k]);
+        ok &= pd->shadow[k].n == 0 || skc_pair_plausible(&pd->shadow[k]);
+    }
+    if (!ok || (pd->active & ~1) || pd->windows < 0 || pd->agree < 0 ||
+        pd->agree > pd->windows ||
+        (pd->active && (pd->ev.sensor < 0 || pd->ev.sensor >= n || pd->ev.n_joints < 0 ||
+                        pd->ev.n_joints > SKC_SLIP_SEG_MAX)))
+        return refuse(err, errcap, "the slip suspected is impossible");
+    for (int k = 0; pd->active && k < pd->ev.n_joints; k++)
+        if (pd->ev.joint[k] < 0 || pd->ev.joint[k] >= n)
+            return refuse(err, errcap, "the slip suspected is impossible");
+    get_event(i, &c->slip.last_transient);
     return SKC_OK;
 }
 
@@ -587,6 +832,8 @@ skc_status skc_checkpoint_decode_session(const uint8_t *buf, size_t len, struct 
                 return refuse(err, errcap, "bad slip segment");
     }
     if (get_outlier(&i, &out->outlier, n, out->frames, err, errcap) != SKC_OK)
+        return SKC_ERR_PROTO;
+    if (get_solve(&i, out, err, errcap) != SKC_OK)
         return SKC_ERR_PROTO;
     uint64_t slen = get_u(&i, 4);
     if (slen > SKC_CHECKPOINT_SESSION_MAX || i.pos + slen > i.len)
