@@ -285,8 +285,8 @@ static void test_session(void **state)
 
 #if SKC_MAX_SENSORS >= 6
 /* A take killed in its first seconds, while its frames are still held to be
-** judged (skelcal/outlier.h), and resumed from the checkpoint then (the
-** daemon solves again: the last solve is not saved) goes on exactly as the
+** judged (skelcal/outlier.h), and resumed from the checkpoint then goes on
+** exactly as the
 ** uninterrupted take: the same sums, counts and joints to the bit. The take
 ** has corrupted records (4 cm off) in its first seconds that only the held
 ** frames can take back: resumed without them, it keeps some. */
@@ -362,8 +362,6 @@ static void test_resume_keeps_held_frames(void **state)
                     assert_memory_equal(&hb->pose[i], &ha->pose[i], sizeof ha->pose[i]);
         }
         b.slip.enabled = 0;
-        if (a.solved)
-            assert_int_equal(skc_calib_solve(&b), SKC_OK);
         forgetful = b;
         forgetful.outlier.n_held = 0; /* a resume that forgets them */
         rt_feed(&a, cut, RT_FRAMES);
@@ -401,6 +399,212 @@ static void test_resume_keeps_held_frames(void **state)
 }
 #endif
 
+#if SKC_MAX_SENSORS >= 16
+/* A take with a slip (b10, a shank, 10 mm at 40 s), killed anywhere and
+** resumed from a checkpoint written there: every frame after the cut gets
+** the residuals the uninterrupted take gave it (the residual log, the BVH's
+** joints), and the end is the same to the bit: sums, joints, tree, slips,
+** counts (the report). Cuts: between solves, before the watch arms, while
+** the slip is suspected and not yet confirmed, after it. */
+#define SL_RATE 120.0
+#define SL_FRAMES 6000
+#define SL_CUTS 6
+static struct skc_sample sl_take[SL_FRAMES][SKC_MAX_SENSORS];
+static float sl_res[SL_FRAMES][SKC_MAX_SENSORS];
+static struct skc_calib sl_cut[SL_CUTS];
+
+static void sl_frame(struct skc_calib *c, int k, int m)
+{
+    static struct skc_frame f;
+    memcpy(f.sample, sl_take[k], sizeof sl_take[k]);
+    f.time_s = k / SL_RATE;
+    f.present = ((uint64_t)1 << m) - 1;
+    assert_int_equal(skc_calib_add_frame(c, &f), SKC_OK);
+    if (k % 120 == 119)
+        assert_int_equal(skc_calib_solve(c), SKC_OK);
+}
+
+static int same_double(double x, double y)
+{
+    return memcmp(&x, &y, sizeof x) == 0;
+}
+
+static void same_event(const struct skc_slip_event *x, const struct skc_slip_event *y)
+{
+    assert_int_equal(x->sensor, y->sensor);
+    assert_true(same_double(x->time_s, y->time_s));
+    assert_true(same_double(x->detect_s, y->detect_s));
+    assert_true(same_double(x->confirm_s, y->confirm_s));
+    assert_int_equal(x->found_at_end, y->found_at_end);
+    assert_int_equal(x->transient, y->transient);
+    assert_true(same_double(x->end_s, y->end_s));
+    assert_true(same_double(x->shift_m, y->shift_m));
+    assert_memory_equal(x->shift, y->shift, sizeof x->shift);
+    assert_int_equal(x->n_joints, y->n_joints);
+    for (int k = 0; k < x->n_joints; k++) {
+        assert_int_equal(x->joint[k], y->joint[k]);
+        assert_int_equal(x->before[k].type, y->before[k].type);
+        assert_memory_equal(x->before[k].c, y->before[k].c, sizeof x->before[k].c);
+        assert_memory_equal(x->before[k].l, y->before[k].l, sizeof x->before[k].l);
+        assert_true(same_double(x->before[k].rms_m, y->before[k].rms_m));
+        assert_int_equal(x->before[k].frames, y->before[k].frames);
+    }
+}
+
+static void same_block(const struct skc_slip_block *x, const struct skc_slip_block *y)
+{
+    assert_memory_equal(&x->pair, &y->pair, sizeof x->pair);
+    assert_memory_equal(x->m_c, y->m_c, sizeof x->m_c);
+    assert_memory_equal(x->m_p, y->m_p, sizeof x->m_p);
+    assert_int_equal(x->n, y->n);
+    assert_true(same_double(x->t0_s, y->t0_s));
+}
+
+/* What the checkpoint carries of the last solve and the slip watch, as it
+** was when written (a field the checkpoint drops fails here even where this
+** take would not show it). */
+static void same_watch(const struct skc_calib *x, const struct skc_calib *y)
+{
+    assert_int_equal(x->solved, y->solved);
+    assert_int_equal(x->complete, y->complete);
+    assert_int_equal(x->settled, y->settled);
+    assert_int_equal(x->tree.n, y->tree.n);
+    assert_int_equal(x->tree.root, y->tree.root);
+    assert_int_equal(x->tree.components, y->tree.components);
+    for (int i = 0; i < y->n; i++) {
+        const struct skc_joint *jx = &x->joint[i], *jy = &y->joint[i];
+        const struct skc_slip_joint *wx = &x->slip.j[i], *wy = &y->slip.j[i];
+        assert_int_equal(x->tree.parent[i], y->tree.parent[i]);
+        assert_int_equal(x->tree.order[i], y->tree.order[i]);
+        assert_int_equal(x->tree.component[i], y->tree.component[i]);
+        assert_int_equal(x->stable[i], y->stable[i]);
+        assert_int_equal(jx->type, jy->type);
+        assert_int_equal(jx->rule, jy->rule);
+        assert_int_equal(jx->rank, jy->rank);
+        assert_int_equal(jx->n, jy->n);
+        assert_true((jx->why == NULL) == (jy->why == NULL));
+        if (jx->why)
+            assert_string_equal(jx->why, jy->why);
+        assert_memory_equal(jx->c, jy->c, sizeof jx->c);
+        assert_memory_equal(jx->l, jy->l, sizeof jx->l);
+        assert_memory_equal(jx->axis_c, jy->axis_c, sizeof jx->axis_c);
+        assert_memory_equal(jx->axis_l, jy->axis_l, sizeof jx->axis_l);
+        assert_memory_equal(jx->weak_c, jy->weak_c, sizeof jx->weak_c);
+        assert_memory_equal(jx->sv, jy->sv, sizeof jx->sv);
+        assert_memory_equal(jx->V, jy->V, sizeof jx->V);
+        assert_true(same_double(jx->shift_m, jy->shift_m));
+        assert_true(same_double(jx->rms_m, jy->rms_m));
+        assert_true(same_double(jx->sigma_m, jy->sigma_m));
+        assert_int_equal(wx->parent, wy->parent);
+        same_block(&wx->cur, &wy->cur);
+        for (int k = 0; k < SKC_SLIP_BLOCKS; k++)
+            same_block(&wx->ring[k], &wy->ring[k]);
+        assert_int_equal(wx->head, wy->head);
+        assert_int_equal(wx->filled, wy->filled);
+        assert_int_equal(wx->quiet, wy->quiet);
+        assert_int_equal(wx->over, wy->over);
+        assert_int_equal(wx->flagged, wy->flagged);
+        assert_true(same_double(wx->base2, wy->base2));
+        assert_memory_equal(wx->win_c, wy->win_c, sizeof wx->win_c);
+        assert_memory_equal(wx->win_p, wy->win_p, sizeof wx->win_p);
+    }
+    assert_memory_equal(x->weight, y->weight, sizeof x->weight);
+    const struct skc_slip_pending *px = &x->slip.pending, *py = &y->slip.pending;
+    assert_int_equal(px->active, py->active);
+    if (py->active) {
+        same_event(&px->ev, &py->ev);
+        assert_true(same_double(px->deadline_s, py->deadline_s));
+        assert_int_equal(px->windows, py->windows);
+        assert_int_equal(px->agree, py->agree);
+        assert_memory_equal(px->shadow, py->shadow, sizeof px->shadow);
+    }
+}
+
+static void test_resume_anywhere_is_exact(void **state)
+{
+    (void)state;
+    struct synth s;
+    synth_init_human(&s, 7);
+    s.noise_pos_m = 0.0018;
+    s.noise_rot_rad = 0.5 * M_PI / 180.0;
+    s.slip_body = 10;
+    s.slip_t = 40.0;
+    s.slip_d[0] = 0.006;
+    s.slip_d[1] = -0.008;
+    s.slip_d[2] = 0.0;
+    for (int k = 0; k < SL_FRAMES; k++)
+        synth_samples(&s, k / SL_RATE, sl_take[k]);
+    skc_calib_init(&a, SKC_HIER_GIVEN);
+    name_all(&a, s.m);
+    for (int i = 0; i < s.m; i++)
+        assert_int_equal(skc_calib_set_parent(&a, i, s.parent[i]), SKC_OK);
+    /* the fixed cuts, and one while the slip is suspected (found as it runs) */
+    int cut[SL_CUTS] = {7 * 120 + 37, 15 * 120 + 119, 25 * 120 + 1, 38 * 120 + 61, -1,
+                        46 * 120 + 90};
+    int pending_seen = 0;
+    for (int k = 0; k < SL_FRAMES; k++) {
+        for (int c = 0; c < SL_CUTS; c++) {
+            int here = cut[c] == k || (cut[c] < 0 && a.slip.pending.active && !pending_seen);
+            if (!here)
+                continue;
+            if (cut[c] < 0) {
+                pending_seen = 1;
+                cut[c] = k;
+            }
+            size_t len = 0;
+            char err[200] = "";
+            assert_int_equal(skc_checkpoint_encode(&a, img, sizeof img, &len), SKC_OK);
+            assert_int_equal(skc_checkpoint_decode(img, len, &sl_cut[c], err, sizeof err), SKC_OK);
+            same_watch(&sl_cut[c], &a);
+        }
+        sl_frame(&a, k, s.m);
+        for (int i = 0; i < s.m; i++)
+            sl_res[k][i] = (float)skc_calib_last_residual(&a, i, (double[3]){0});
+    }
+    assert_true(pending_seen);
+    assert_int_equal(a.slip.events, 1);
+    assert_int_equal(a.slip.ev[0].sensor, 10);
+    for (int c = 0; c < SL_CUTS; c++) {
+        struct skc_calib *r = &sl_cut[c];
+        print_message("cut at %.3f s: %s\n", cut[c] / SL_RATE,
+                      r->slip.pending.active ? "slip suspected" : r->slip.events ? "after the slip"
+                                                                                : "before the slip");
+        for (int k = cut[c]; k < SL_FRAMES; k++) {
+            sl_frame(r, k, s.m);
+            for (int i = 0; i < s.m; i++) {
+                float e = (float)skc_calib_last_residual(r, i, (double[3]){0});
+                assert_memory_equal(&e, &sl_res[k][i], sizeof e);
+            }
+        }
+        assert_int_equal(r->frames, a.frames);
+        assert_memory_equal(r->pair, a.pair, sizeof a.pair);
+        assert_memory_equal(r->rejected, a.rejected, sizeof a.rejected);
+        assert_memory_equal(r->corrected, a.corrected, sizeof a.corrected);
+        assert_memory_equal(r->stable, a.stable, sizeof a.stable);
+        assert_memory_equal(r->tree.parent, a.tree.parent, sizeof a.tree.parent);
+        for (int i = 0; i < a.n; i++) {
+            assert_int_equal(r->joint[i].type, a.joint[i].type);
+            assert_memory_equal(r->joint[i].c, a.joint[i].c, sizeof a.joint[i].c);
+            assert_memory_equal(r->joint[i].l, a.joint[i].l, sizeof a.joint[i].l);
+            assert_memory_equal(r->joint[i].axis_c, a.joint[i].axis_c, sizeof a.joint[i].axis_c);
+            assert_true(same_double(r->joint[i].rms_m, a.joint[i].rms_m));
+            assert_true(same_double(r->joint[i].sigma_m, a.joint[i].sigma_m));
+            assert_int_equal(r->joint[i].n, a.joint[i].n);
+            assert_int_equal(r->sensor[i].rejected, a.sensor[i].rejected);
+            assert_int_equal(r->sensor[i].corrected, a.sensor[i].corrected);
+        }
+        assert_int_equal(r->slip.events, a.slip.events);
+        assert_int_equal(r->slip.suspected, a.slip.suspected);
+        assert_int_equal(r->slip.transient, a.slip.transient);
+        assert_int_equal(r->slip.n_events, a.slip.n_events);
+        for (int k = 0; k < a.slip.n_events; k++)
+            same_event(&r->slip.ev[k], &a.slip.ev[k]);
+        assert_int_equal(r->outlier.late, a.outlier.late);
+        assert_int_equal(r->outlier.joint_frames, a.outlier.joint_frames);
+    }
+}
+#endif
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -411,6 +615,9 @@ int main(void)
         cmocka_unit_test(test_session),
 #if SKC_MAX_SENSORS >= 6
         cmocka_unit_test(test_resume_keeps_held_frames),
+#endif
+#if SKC_MAX_SENSORS >= 16
+        cmocka_unit_test(test_resume_anywhere_is_exact),
 #endif
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
