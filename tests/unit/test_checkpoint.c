@@ -400,7 +400,7 @@ static void test_resume_keeps_held_frames(void **state)
 #endif
 
 #if SKC_MAX_SENSORS >= 16
-/* A take with a slip (b10, a shank, 10 mm at 40 s), killed anywhere and
+/* A take with a slip (10 mm at 40 s), killed anywhere and
 ** resumed from a checkpoint written there: every frame after the cut gets
 ** the residuals the uninterrupted take gave it (the residual log, the BVH's
 ** joints), and the end is the same to the bit: sums, joints, tree, slips,
@@ -520,24 +520,25 @@ static void same_watch(const struct skc_calib *x, const struct skc_calib *y)
     }
 }
 
-static void test_resume_anywhere_is_exact(void **state)
+static void resume_anywhere(int given, int body)
 {
-    (void)state;
     struct synth s;
     synth_init_human(&s, 7);
     s.noise_pos_m = 0.0018;
     s.noise_rot_rad = 0.5 * M_PI / 180.0;
-    s.slip_body = 10;
+    s.slip_body = body;
     s.slip_t = 40.0;
     s.slip_d[0] = 0.006;
     s.slip_d[1] = -0.008;
     s.slip_d[2] = 0.0;
     for (int k = 0; k < SL_FRAMES; k++)
         synth_samples(&s, k / SL_RATE, sl_take[k]);
-    skc_calib_init(&a, SKC_HIER_GIVEN);
+    skc_calib_init(&a, given ? SKC_HIER_GIVEN : SKC_HIER_INFER);
     name_all(&a, s.m);
-    for (int i = 0; i < s.m; i++)
+    for (int i = 0; given && i < s.m; i++)
         assert_int_equal(skc_calib_set_parent(&a, i, s.parent[i]), SKC_OK);
+    if (!given)
+        assert_int_equal(skc_calib_set_root(&a, 0), SKC_OK);
     /* the fixed cuts, and one while the slip is suspected (found as it runs) */
     int cut[SL_CUTS] = {7 * 120 + 37, 15 * 120 + 119, 25 * 120 + 1, 38 * 120 + 61, -1,
                         46 * 120 + 90};
@@ -563,10 +564,10 @@ static void test_resume_anywhere_is_exact(void **state)
     }
     assert_true(pending_seen);
     assert_int_equal(a.slip.events, 1);
-    assert_int_equal(a.slip.ev[0].sensor, 10);
+    assert_int_equal(a.slip.ev[0].sensor, body);
     for (int c = 0; c < SL_CUTS; c++) {
         struct skc_calib *r = &sl_cut[c];
-        print_message("cut at %.3f s: %s\n", cut[c] / SL_RATE,
+        print_message("%s, cut at %.3f s: %s\n", given ? "given" : "inferred", cut[c] / SL_RATE,
                       r->slip.pending.active ? "slip suspected" : r->slip.events ? "after the slip"
                                                                                 : "before the slip");
         for (int k = cut[c]; k < SL_FRAMES; k++) {
@@ -602,6 +603,13 @@ static void test_resume_anywhere_is_exact(void **state)
         assert_int_equal(r->outlier.late, a.outlier.late);
         assert_int_equal(r->outlier.joint_frames, a.outlier.joint_frames);
     }
+}
+
+static void test_resume_anywhere_is_exact(void **state)
+{
+    (void)state;
+    resume_anywhere(1, 10); /* a shank: knee and ankle */
+    resume_anywhere(0, 1);  /* the chest, hierarchy inferred */
 }
 #endif
 
