@@ -244,7 +244,7 @@ static int put_solve(struct out *o, const struct skc_calib *c)
         put_i(o, c->stable[i]);
         put_joint(o, &c->joint[i], why);
     }
-    for (int k = 0; k < SKC_MAX_PAIRS; k++)
+    for (int k = 0; k < c->n * (c->n - 1) / 2; k++)
         put_f(o, c->weight[k]);
     for (int i = 0; i < c->n; i++) {
         const struct skc_slip_joint *w = &c->slip.j[i];
@@ -628,7 +628,7 @@ static skc_status get_solve(struct in *i, struct skc_calib *c, char *err, size_t
         if (!get_joint(i, &c->joint[s]))
             return refuse(err, errcap, "a joint of the last solve is impossible");
     }
-    for (int k = 0; k < SKC_MAX_PAIRS; k++) {
+    for (int k = 0; k < np; k++) {
         c->weight[k] = get_f(i);
         if (isnan(c->weight[k]) || c->weight[k] < 0.0)
             return refuse(err, errcap, "a pair's weight is impossible");

@@ -31,12 +31,36 @@
 **                  (u32, at most SKC_OUTLIER_HOLD of the reader), then each:
 **                  frame, ok, judge, held_out, scored_by (u64), score (f64),
 **                  parent per sensor (i32), each pose of ok: q[4], t[3] (f32)
+**           the last solve: solved, complete, settled, weigh_next, weighed,
+**                  tree n, root, components (i32 each); per sensor: tree
+**                  parent, order, component, stable (i32), its joint: type,
+**                  reason (i32: 0 none, else the library's k-th), c, l,
+**                  axis_c, axis_l (f64 x3 each), rule (i32), shift_m,
+**                  rms_m, sigma_m (f64), weak_c (3 f64), sv (6 f64),
+**                  V (36 f64), rank (i32), n (u64); each pair's weight (f64)
+**           slip watch: per sensor its joint's watch: parent (i32), the
+**                  open block and SKC_SLIP_BLOCKS ring blocks (each: A, b,
+**                  dd, n as a pair, m_c, m_p (3 f64 each), n (u32),
+**                  t0_s (f64)), head, filled, quiet, over, flagged (i32),
+**                  base2 (f64), win_c, win_p (3 f64 each); the suspicion
+**                  pending: active (i32), its event, deadline_s (f64),
+**                  windows, agree (i32), SKC_SLIP_SEG_MAX (u32), that many
+**                  shadow sums; the latest transient (an event)
 **           session: length (u32, at most SKC_CHECKPOINT_SESSION_MAX), then
 **                  that many printable ASCII bytes: the writer's tracker
 **                  settings, compared as a whole by the reader
 **
-** Not saved, on purpose: the slip watch windows (they re-learn in a
-** second), a slip suspicion pending, the last solve (solve again).
+** An event: sensor (i32), time_s, detect_s, confirm_s, shift_m, shift[3]
+** (f64), side_moved, found_at_end, transient (i32), end_s (f64), n_joints
+** (i32), then SKC_SLIP_SEG_MAX segments.
+**
+** Everything the next frames are judged by is saved (the last solve, the
+** slip watch, the outlier store): a take resumed from an image written after
+** any frame goes on exactly as the uninterrupted take, bit for bit. Not
+** saved, as no later frame reads them: the last frame's poses and the
+** per-frame outlier marks. Not exact in a build with SKC_TREE_EVIDENCE or
+** SKC_PAIR_FLOAT_BLOCK (their evidence blocks and float partial sums are not
+** in the image).
 */
 #ifndef SKELCAL_CHECKPOINT_H
 #define SKELCAL_CHECKPOINT_H

@@ -441,7 +441,10 @@ grep -q '"bad_records": 0' "$tmp/libdrop.json" || fail "dropouts: Liberty record
 ok "sensors missing from frames: a Liberty's residual log = the CSV's, $1 rows (times within $4 s)"
 
 # kill -9 at 30 s of take (the rig stalls there), resumed from the checkpoint:
-# the resumed daemon re-reads its capture, so it = its capture offline
+# the resumed daemon re-reads its capture, so it = its capture offline; and
+# the checkpoint holds the last solve and the slip watch, so wherever the
+# kill fell it = the uninterrupted fob72 daemon: the same report (past its
+# provenance), BVH and residual log
 rm -f "$tmp/tty"
 start_rig "$tmp/tty" --tracker fob --scale 72 --fast --faults stall=6@30 "$tmp/take.csv"
 # shellcheck disable=SC2086
@@ -469,9 +472,13 @@ grep -q 'event=checkpoint_loaded ' "$tmp/resume.log" || fail "resume: the checkp
 same_offline resume pelvis
 grep -q "^Frame Time: $ft$" "$tmp/resume.bvh" || fail "resume: BVH Frame Time is not 1 / $rate72"
 got=$(slip_of "$tmp/resume.json")
-[ "${got%% *}" = "${want%% *}" ] || fail "resume: slip of '$got', without it '$want'"
-within "${got#* }" "${want#* }" 0.0101 || fail "resume: slip at ${got#* } s, ${want#* } s without it"
-ok "kill -9 and resume: daemon = capture offline; slip ${got#* } s"
+[ "$got" = "$want" ] || fail "resume: slips '$got', without the kill '$want'"
+sed -n '/^  "frames"/,$p' "$tmp/fob72.json" >"$tmp/fob72.a.part"
+cmp -s "$tmp/resume.a.part" "$tmp/fob72.a.part" ||
+    { diff "$tmp/resume.a.part" "$tmp/fob72.a.part" | head -20; fail "resume: the report is not the uninterrupted daemon's"; }
+cmp -s "$tmp/resume.bvh" "$tmp/fob72.bvh" || fail "resume: the BVH is not the uninterrupted daemon's"
+cmp -s "$tmp/resume.res" "$tmp/fob72.res" || fail "resume: the residual log is not the uninterrupted daemon's"
+ok "kill -9 and resume: daemon = capture offline = the uninterrupted daemon; slip ${got#* } s"
 
 # bvh_match A J B K: the frame of BVH B (from 0) nearest, over every channel,
 # to frame J of BVH A, searched within 100 frames of K

@@ -33,7 +33,7 @@ static const char *outdir, *datadir;
 /* ---- output ---------------------------------------------------------------- */
 
 struct buf {
-    uint8_t b[1 << 15];
+    uint8_t b[1 << 17];
     size_t n;
 };
 
@@ -583,7 +583,7 @@ static void sims(void)
 static void checkpoint_seed(const char *name, int given, int regress)
 {
     static struct skc_calib c;
-    static uint8_t img[1 << 15];
+    static uint8_t img[1 << 17];
     static struct buf b;
     skc_calib_init(&c, given ? SKC_HIER_GIVEN : SKC_HIER_INFER);
     for (int i = 0; i < WALK_SENSORS; i++) {
@@ -604,6 +604,9 @@ static void checkpoint_seed(const char *name, int given, int regress)
         if (skc_calib_add_frame(&c, &f) != SKC_OK)
             exit(1);
     }
+    /* solved: the image carries the last solve and the slip watch too */
+    if (skc_calib_solve(&c) != SKC_OK)
+        exit(1);
     /* src/checkpoint.c: a finite 4.6e165 in a pair's off-diagonal block
     ** passed the reader and overflowed the joint solve, which then failed */
     if (regress)

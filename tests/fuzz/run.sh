@@ -37,7 +37,7 @@ shift
 max_len() {
     case $1 in
     stream) echo 6144 ;;
-    checkpoint) echo 16384 ;;
+    checkpoint) echo 40960 ;;
     bvh | csv) echo 8192 ;;
     asf) echo 12288 ;;
     *) echo 4096 ;;
