@@ -440,45 +440,49 @@ within "$4" 0 0.0005 || fail "dropouts: a residual row's time $4 s off the CSV's
 grep -q '"bad_records": 0' "$tmp/libdrop.json" || fail "dropouts: Liberty records dropped"
 ok "sensors missing from frames: a Liberty's residual log = the CSV's, $1 rows (times within $4 s)"
 
-# kill -9 at 30 s of take (the rig stalls there), resumed from the checkpoint:
-# the resumed daemon re-reads its capture, so it = its capture offline; and
-# the checkpoint holds the last solve and the slip watch, so wherever the
-# kill fell it = the uninterrupted fob72 daemon: the same report (past its
+# kill -9 at 30 s of take (the rig stalls there), and at 54.5 s (the slip
+# suspected, not yet confirmed), resumed from the checkpoint: the resumed
+# daemon re-reads its capture, so it = its capture offline; and the
+# checkpoint holds the last solve and the slip watch, so wherever the kill
+# fell it = the uninterrupted fob72 daemon: the same report (past its
 # provenance), BVH and residual log
-rm -f "$tmp/tty"
-start_rig "$tmp/tty" --tracker fob --scale 72 --fast --faults stall=6@30 "$tmp/take.csv"
-# shellcheck disable=SC2086
-"$BIN/skelcald" --port "$tmp/tty" --tracker fob $daemon_opts --report "$tmp/resume.json" \
-    --capture "$tmp/resume.cap" --bvh "$tmp/resume.bvh" --residuals "$tmp/resume.res" \
-    --checkpoint "$tmp/resume.ck" --checkpoint-interval 0.2 --status "$tmp/first.log" &
-d_pid=$!
-pids="$pids $d_pid"
-i=0
-until [ "$(field summary frames "$tmp/first.log" 2>/dev/null)" = 3000 ]; do
-    i=$((i + 1))
-    [ $i -gt 200 ] && fail "resume: the first daemon did not reach 30 s"
-    sleep 0.05
+for at in 30 54.5; do
+    frames_at=$(awk -v t="$at" 'BEGIN { printf "%d", t * 100 }')
+    rm -f "$tmp/tty" "$tmp/resume".*
+    start_rig "$tmp/tty" --tracker fob --scale 72 --fast --faults "stall=6@$at" "$tmp/take.csv"
+    # shellcheck disable=SC2086
+    "$BIN/skelcald" --port "$tmp/tty" --tracker fob $daemon_opts --report "$tmp/resume.json" \
+        --capture "$tmp/resume.cap" --bvh "$tmp/resume.bvh" --residuals "$tmp/resume.res" \
+        --checkpoint "$tmp/resume.ck" --checkpoint-interval 0.2 --status "$tmp/first.log" &
+    d_pid=$!
+    pids="$pids $d_pid"
+    i=0
+    until [ "$(field summary frames "$tmp/first.log" 2>/dev/null)" = "$frames_at" ]; do
+        i=$((i + 1))
+        [ $i -gt 200 ] && fail "resume: the first daemon did not reach $at s"
+        sleep 0.05
+    done
+    sleep 0.5 # a checkpoint after the last frame
+    kill -9 "$d_pid"
+    wait "$d_pid" 2>/dev/null || true
+    # shellcheck disable=SC2086
+    timeout 120 "$BIN/skelcald" --port "$tmp/tty" --tracker fob $daemon_opts \
+        --report "$tmp/resume.json" --capture "$tmp/resume.cap" --bvh "$tmp/resume.bvh" \
+        --residuals "$tmp/resume.res" --checkpoint "$tmp/resume.ck" --status "$tmp/resume.log" \
+        --exit-on-hangup || fail "resume at $at s: skelcald exit $?"
+    wait "$rig_pid" || true
+    grep -q 'event=checkpoint_loaded ' "$tmp/resume.log" || fail "resume at $at s: the checkpoint was not loaded"
+    same_offline resume pelvis
+    grep -q "^Frame Time: $ft$" "$tmp/resume.bvh" || fail "resume at $at s: BVH Frame Time is not 1 / $rate72"
+    got=$(slip_of "$tmp/resume.json")
+    [ "$got" = "$want" ] || fail "resume at $at s: slips '$got', without the kill '$want'"
+    sed -n '/^  "frames"/,$p' "$tmp/fob72.json" >"$tmp/fob72.a.part"
+    cmp -s "$tmp/resume.a.part" "$tmp/fob72.a.part" ||
+        { diff "$tmp/resume.a.part" "$tmp/fob72.a.part" | head -20; fail "resume at $at s: the report is not the uninterrupted daemon's"; }
+    cmp -s "$tmp/resume.bvh" "$tmp/fob72.bvh" || fail "resume at $at s: the BVH is not the uninterrupted daemon's"
+    cmp -s "$tmp/resume.res" "$tmp/fob72.res" || fail "resume at $at s: the residual log is not the uninterrupted daemon's"
+    ok "kill -9 at $at s and resume: daemon = capture offline = the uninterrupted daemon; slip ${got#* } s"
 done
-sleep 0.5 # a checkpoint after the last frame
-kill -9 "$d_pid"
-wait "$d_pid" 2>/dev/null || true
-# shellcheck disable=SC2086
-timeout 120 "$BIN/skelcald" --port "$tmp/tty" --tracker fob $daemon_opts \
-    --report "$tmp/resume.json" --capture "$tmp/resume.cap" --bvh "$tmp/resume.bvh" \
-    --residuals "$tmp/resume.res" --checkpoint "$tmp/resume.ck" --status "$tmp/resume.log" \
-    --exit-on-hangup || fail "resume: skelcald exit $?"
-wait "$rig_pid" || true
-grep -q 'event=checkpoint_loaded ' "$tmp/resume.log" || fail "resume: the checkpoint was not loaded"
-same_offline resume pelvis
-grep -q "^Frame Time: $ft$" "$tmp/resume.bvh" || fail "resume: BVH Frame Time is not 1 / $rate72"
-got=$(slip_of "$tmp/resume.json")
-[ "$got" = "$want" ] || fail "resume: slips '$got', without the kill '$want'"
-sed -n '/^  "frames"/,$p' "$tmp/fob72.json" >"$tmp/fob72.a.part"
-cmp -s "$tmp/resume.a.part" "$tmp/fob72.a.part" ||
-    { diff "$tmp/resume.a.part" "$tmp/fob72.a.part" | head -20; fail "resume: the report is not the uninterrupted daemon's"; }
-cmp -s "$tmp/resume.bvh" "$tmp/fob72.bvh" || fail "resume: the BVH is not the uninterrupted daemon's"
-cmp -s "$tmp/resume.res" "$tmp/fob72.res" || fail "resume: the residual log is not the uninterrupted daemon's"
-ok "kill -9 and resume: daemon = capture offline = the uninterrupted daemon; slip ${got#* } s"
 
 # bvh_match A J B K: the frame of BVH B (from 0) nearest, over every channel,
 # to frame J of BVH A, searched within 100 frames of K
