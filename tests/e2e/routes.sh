@@ -332,7 +332,16 @@ ufob_pid=$!
 unplug_bg ufastrak fastrak chest "$sensors4" "--rate 100" --rate 100 --faults unplug=2@30 \
     "$tmp/take4.csv"
 ufastrak_pid=$!
-pids="$pids $ufob_pid $ufastrak_pid"
+# a Flock (the arm's chain) unplugged 3 s at 45 s, after the slip, the
+# tracker sampling on: the sensors' tracks start afresh after the gap, the
+# hand's hemisphere told by the fitted joints (the wrong side misses its
+# joint by ~2|t|, half a metre here; the suit alone took its mirror image, a
+# 68 cm "slip" at the gap). At the tracker's pace, because the gap's frames
+# are counted from the wall clock: through the rig at --fast that count
+# means nothing, and the slip's dating after it changed from run to run.
+unplug_bg unp45 fob chest "$sensors4" "" --scale 72 --faults unplug=3@45 "$tmp/take4.csv"
+unp45_pid=$!
+pids="$pids $ufob_pid $ufastrak_pid $unp45_pid"
 
 # a hang-up at 30 s of take, 2 s away, reconnected, as fast as the daemon
 # reads (--fast): the clock runs on, by the gap's frames the wall clock
@@ -359,20 +368,6 @@ awk -v a="${want#* }" -v b="${got#* }" -v n=$lost -v c="$counted" -v r="$rate72"
     fail "hang-up: slip at ${got#* } s, ${want#* } s without it, $lost frames lost, $counted counted"
 ok "hang-up: daemon = capture offline; slip ${got#* } s ($lost frames lost at 30 s, $counted counted)"
 
-# a Flock (the arm's chain) unplugged 3 s at 45 s, after the slip, at
-# --fast: the sensors' tracks start afresh after the gap, the hand's
-# hemisphere told by the fitted joints (the wrong side misses its joint by
-# ~2|t|, half a metre here; the suit alone took its mirror image, a 68 cm
-# "slip" at the gap): the slips are the CSV's, none at the gap
-hangup_route unp45 fob chest "$sensors4" "" --scale 72 --fast --faults unplug=3@45 "$tmp/take4.csv"
-got=$(slip_of "$tmp/unp45.json")
-for s in $(echo "$got" | cut -d' ' -f1); do
-    echo "$ref4" | grep -q "^$s " || fail "unplugged at 45 s: a slip of $s ($got), none in the CSV ($ref4)"
-done
-first=$(echo "$got" | head -n 1)
-[ "${first%% *}" = l_upperarm ] && within "${first#* }" "$(echo "$ref4" | sed -n 's/^l_upperarm //p')" 0.0101 ||
-    fail "unplugged at 45 s: slips '$got', the CSV's '$ref4'"
-ok "unplugged at 45 s: daemon = capture offline; slips $(echo "$got" | tr '\n' ' ')(CSV $(echo "$ref4" | tr '\n' ' '))"
 
 # a Liberty hung up for 2 s at 30 s of a 240 Hz take (the arm's chain): the
 # tracker samples on while nobody reads, and its timestamp is the take's
@@ -529,6 +524,17 @@ for u in ufob ufastrak; do
     within "$first" "$at" 1e-6 || fail "$u: the residual log's first row after the gap at $first s, the clock $at s"
     ok "$u: unplugged at the tracker's pace: daemon = capture offline; $counted frames counted; the first after the gap at frame $k, the CSV's $truth; slip ${got#* } s (CSV ${ref4#* }); Frame Time $uft"
 done
+
+# the unplug at 45 s (started above): the slips are the CSV's, none at the gap
+wait "$unp45_pid" || { cat "$tmp/unp45.out" >&2; fail "unp45: the unplugged route"; }
+got=$(slip_of "$tmp/unp45.json")
+for s in $(echo "$got" | cut -d' ' -f1); do
+    echo "$ref4" | grep -q "^$s " || fail "unplugged at 45 s: a slip of $s ($got), none in the CSV ($ref4)"
+done
+first=$(echo "$got" | head -n 1)
+[ "${first%% *}" = l_upperarm ] && within "${first#* }" "$(echo "$ref4" | sed -n 's/^l_upperarm //p')" 0.0101 ||
+    fail "unplugged at 45 s: slips '$got', the CSV's '$ref4'"
+ok "unplugged at 45 s at the tracker's pace: daemon = capture offline; slips $(echo "$got" | tr '\n' ' ')(CSV $(echo "$ref4" | tr '\n' ' '))"
 
 # real rate: the whole take at the tracker's pace (started at the top) gave
 # the fob72 route's bytes and so its numbers; no slip but the CSV's
