@@ -192,7 +192,7 @@ test-robust:
 # Not test_calib: it holds centres to 1e-9 m of the truth and reads the pair
 # sums between solves, where the float path is within 1e-7 m and a block behind.
 # tests/slip_paths.sh then holds the float build's slips to the double build's.
-FLOAT_TESTS = test_pair_block test_slip
+FLOAT_TESTS = test_pair_block test_slip test_outlier_exact
 # The sample validation's single-precision tier (SKC_POSE_FLOAT, pose.h: the
 # Cortex-M4F's), here on the host: the same decisions as the exact check.
 POSEF_TESTS = test_pose_exact test_pose test_cmu test_wire_faults test_real

@@ -243,13 +243,19 @@ skc_status skc_joint_solve(const struct skc_pair *p, struct skc_joint *out)
     return SKC_OK;
 }
 
-double skc_joint_residual(const struct skc_joint *j, const struct skc_pose *child,
-                          const struct skc_pose *parent, double e[3])
+double skc_joint_residual_sq(const struct skc_joint *j, const struct skc_pose *child,
+                             const struct skc_pose *parent, double e[3])
 {
     double pc[3], pl[3];
     skc_mat3_apply(child->R, j->c, pc);
     skc_mat3_apply(parent->R, j->l, pl);
     for (int i = 0; i < 3; i++)
         e[i] = pc[i] + child->t[i] - pl[i] - parent->t[i];
-    return sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+    return e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
+}
+
+double skc_joint_residual(const struct skc_joint *j, const struct skc_pose *child,
+                          const struct skc_pose *parent, double e[3])
+{
+    return sqrt(skc_joint_residual_sq(j, child, parent, e));
 }

@@ -22,6 +22,133 @@ int skc_outlier_far(const struct skc_joint *j, double r, double k)
     return r > k * j->rms_m + SKC_OUTLIER_FLOOR_M;
 }
 
+int skc_outlier_far_sq(const struct skc_joint *j, double r2, double k)
+{
+    double b = k * j->rms_m + SKC_OUTLIER_FLOOR_M;
+    int side = skc_pose_sqrt_side(r2, b);
+    return side >= 0 ? !side : sqrt(r2) > b;
+}
+
+#if SKC_OUTLIER_FLOAT
+/* e = R_c c + t_c - (R_p l + t_p) in single precision, and a bound on its
+** error. With u = 2^-24: each input rounds by u to float, each product of
+** two by u more, the sum of the eight terms of a coordinate by 7u, so
+** coordinate i is off by at most ~10u m_i (m_i the sum of the terms'
+** magnitudes); the squares, their sum and the sqrtf by ~2.5u of |e|. err
+** allows 4 times that (2.5e-6 sum m_i + 1e-6 |e|), plus an absolute 1e-37
+** for subnormals; an Inf or a NaN anywhere makes the float test unsure. */
+static float fresid(const float Rc[9], const float tc[3], const float Rp[9], const float tp[3],
+                    const struct skc_joint *j, float *err)
+{
+    float c[3], l[3], s = 0.0f, m = 0.0f;
+    for (int a = 0; a < 3; a++) {
+        c[a] = (float)j->c[a];
+        l[a] = (float)j->l[a];
+    }
+    for (int i = 0; i < 3; i++) {
+        const float *rc = Rc + 3 * i, *rp = Rp + 3 * i;
+        float e = rc[0] * c[0] + rc[1] * c[1] + rc[2] * c[2] + tc[i] -
+                  (rp[0] * l[0] + rp[1] * l[1] + rp[2] * l[2] + tp[i]);
+        s += e * e;
+        m += fabsf(rc[0] * c[0]) + fabsf(rc[1] * c[1]) + fabsf(rc[2] * c[2]) + fabsf(tc[i]) +
+             fabsf(rp[0] * l[0]) + fabsf(rp[1] * l[1]) + fabsf(rp[2] * l[2]) + fabsf(tp[i]);
+    }
+    float d = sqrtf(s);
+    *err = 2.5e-6f * m + 1e-6f * d + 1e-37f;
+    return d;
+}
+#endif
+
+/* The joints' residuals in one frame, each computed once and read by every
+** rule that judges by it: the double |e|^2 (exact, as skc_joint_residual's
+** square) where it is needed, the float |e| and its error first where the
+** FPU has no double. */
+struct resid {
+    const struct skc_pose *pose;
+    const struct skc_joint *joint;
+    const int *parent;
+    uint64_t have;                  /* r2[k] computed */
+    double r2[SKC_MAX_SENSORS];
+#if SKC_OUTLIER_FLOAT
+    uint64_t fhave, conv;           /* fd[k] computed; sensor s in fR/ft */
+    float fd[SKC_MAX_SENSORS], ferr[SKC_MAX_SENSORS];
+    float fR[SKC_MAX_SENSORS][9], ft[SKC_MAX_SENSORS][3];
+#endif
+};
+
+static void resid_init(struct resid *x, const int *parent, const struct skc_joint *joint,
+                       const struct skc_pose *pose)
+{
+    x->pose = pose;
+    x->joint = joint;
+    x->parent = parent;
+    x->have = 0;
+#if SKC_OUTLIER_FLOAT
+    x->fhave = x->conv = 0;
+#endif
+}
+
+/* Joint k's |e|^2 in double */
+static double resid_r2(struct resid *x, int k)
+{
+    static const uint64_t one = 1;
+    if (!(x->have & one << k)) {
+        double e[3];
+        x->r2[k] = skc_joint_residual_sq(&x->joint[k], &x->pose[k], &x->pose[x->parent[k]], e);
+        x->have |= one << k;
+    }
+    return x->r2[k];
+}
+
+/* Joint k's residual as skc_joint_residual returns it */
+static double resid_r(struct resid *x, int k)
+{
+    return sqrt(resid_r2(x, k));
+}
+
+#if SKC_OUTLIER_FLOAT
+static void resid_conv(struct resid *x, int s)
+{
+    static const uint64_t one = 1;
+    if (x->conv & one << s)
+        return;
+    for (int a = 0; a < 9; a++)
+        x->fR[s][a] = (float)x->pose[s].R[a];
+    for (int a = 0; a < 3; a++)
+        x->ft[s][a] = (float)x->pose[s].t[a];
+    x->conv |= one << s;
+}
+#endif
+
+/* skc_outlier_far(joint k, its residual, kk), decided the cheap way where it
+** is clear: in float first (where the FPU has no double) against the float
+** of the bound, off by a relative 1e-6 at most, far beyond the roundings of
+** the bound and of the double test; then on the squares; the sqrt only
+** within a relative 1e-12 of the bound. */
+static int resid_far(struct resid *x, int k, double kk)
+{
+    const struct skc_joint *j = &x->joint[k];
+#if SKC_OUTLIER_FLOAT
+    static const uint64_t one = 1;
+    if (!(x->fhave & one << k)) {
+        int p = x->parent[k];
+        resid_conv(x, k);
+        resid_conv(x, p);
+        x->fd[k] = fresid(x->fR[k], x->ft[k], x->fR[p], x->ft[p], j, &x->ferr[k]);
+        x->fhave |= one << k;
+    }
+    double b = kk * j->rms_m + SKC_OUTLIER_FLOOR_M;
+    if (b > 1e-30 && b < 1e30) {
+        float bf = (float)b, d = x->fd[k], err = x->ferr[k];
+        if (d + err < bf * (1.0f - 1e-6f))
+            return 0;
+        if (d - err > bf * (1.0f + 1e-6f))
+            return 1;
+    }
+#endif
+    return skc_outlier_far_sq(j, resid_r2(x, k), kk);
+}
+
 /* Joint k of body s: its point in s's frame (*in_s) and in the world as the
 ** body across it places it (w). */
 static void across(const int *parent, const struct skc_joint *joint, const struct skc_pose *pose,
@@ -56,23 +183,21 @@ static int neighbours_agree(const int *parent, const struct skc_joint *joint,
 /* The sensors of ok whose samples the settled joints call corrupted
 ** records (before the run rule); *judged_out the joints that judged. */
 static uint64_t suspects(int n, const int *parent, const struct skc_joint *joint, uint64_t settled,
-                         uint64_t ok, const struct skc_pose *pose, uint64_t *judged_out)
+                         uint64_t ok, const struct skc_pose *pose, struct resid *res,
+                         uint64_t *judged_out, uint64_t *fits_out)
 {
     static const uint64_t one = 1;
     /* each judging joint (both sensors in the frame): fits, or is off by
-    ** SKC_OUTLIER_K_ALL (off); q its residual less the floor in rms */
+    ** SKC_OUTLIER_K_ALL (off) */
     uint64_t judged = 0, fits = 0;
-    double q[SKC_MAX_SENSORS];
     for (int k = 0; k < n; k++) {
         int p = parent[k];
         if (p < 0 || !(settled & one << k) || !(ok & one << k) || !(ok & one << p) ||
             !isfinite(joint[k].rms_m))
             continue;
-        double e[3], r = skc_joint_residual(&joint[k], &pose[k], &pose[p], e);
         judged |= one << k;
-        if (!skc_outlier_far(&joint[k], r, SKC_OUTLIER_K_ALL))
+        if (!resid_far(res, k, SKC_OUTLIER_K_ALL))
             fits |= one << k;
-        q[k] = (r - SKC_OUTLIER_FLOOR_M) / joint[k].rms_m;
     }
     /* sensor s is off when every judged joint of s is off, far in all (the
     ** root sum of squares of their q beyond SKC_OUTLIER_K: one joint beyond
@@ -92,7 +217,12 @@ static uint64_t suspects(int n, const int *parent, const struct skc_joint *joint
             else if (!confirmed)
                 confirmed = neighbours_agree(parent, joint, pose, s, first, k);
             all_off = !(fits & one << k);
-            qq += q[k] > 0.0 ? q[k] * q[k] : 0.0;
+            if (all_off) {
+                /* q: its residual less the floor, in rms (read only while
+                ** all are off, so only off joints take the sqrt) */
+                double q = (resid_r(res, k) - SKC_OUTLIER_FLOOR_M) / joint[k].rms_m;
+                qq += q > 0.0 ? q * q : 0.0;
+            }
             int nb = k == s ? parent[k] : k;
             /* nb's other judged joints: its own (nb, parent[nb]) and its children's */
             for (int m = 0; m < n && !confirmed; m++)
@@ -103,6 +233,7 @@ static uint64_t suspects(int n, const int *parent, const struct skc_joint *joint
             off |= one << s;
     }
     *judged_out = judged;
+    *fits_out = fits;
     return off;
 }
 
@@ -111,16 +242,16 @@ uint64_t skc_outlier_frame(struct skc_outlier *o, int n, const int *parent,
                            const struct skc_pose *pose)
 {
     static const uint64_t one = 1;
-    uint64_t judged, sus = suspects(n, parent, joint, settled, ok, pose, &judged), off = 0;
+    struct resid res;
+    resid_init(&res, parent, joint, pose);
+    uint64_t judged, fits, off = 0;
+    uint64_t sus = suspects(n, parent, joint, settled, ok, pose, &res, &judged, &fits);
     for (int s = 0; s < n; s++) {
         int mine = 0, fit = 0;
         for (int k = 0; k < n; k++)
             if ((judged & one << k) && (k == s || parent[k] == s)) {
-                double e[3];
                 mine = 1;
-                fit |= !skc_outlier_far(&joint[k],
-                                        skc_joint_residual(&joint[k], &pose[k], &pose[parent[k]], e),
-                                        SKC_OUTLIER_K_ALL);
+                fit |= (fits & one << k) != 0;
             }
         if (sus & one << s) {
             if (o->run[s] < SKC_OUTLIER_RUN)
@@ -137,9 +268,7 @@ uint64_t skc_outlier_frame(struct skc_outlier *o, int n, const int *parent,
         int p = parent[k];
         if (!(judged & one << k) || (off & (one << k | one << p)))
             continue;
-        double e[3];
-        if (skc_outlier_far(&joint[k], skc_joint_residual(&joint[k], &pose[k], &pose[p], e),
-                            SKC_OUTLIER_K_JOINT)) {
+        if (resid_far(&res, k, SKC_OUTLIER_K_JOINT)) {
             if (o->j_run[k] < SKC_OUTLIER_RUN) {
                 o->held_out |= one << k;
                 o->joint_frames++;
@@ -335,18 +464,17 @@ int skc_outlier_recheck(const struct skc_outlier *o, int k, int n, const int *pa
     *off = *joints = 0;
     if (need & ~skc_outlier_judged(n, parent, settled, h->ok))
         return 0;
-    uint64_t judged;
+    uint64_t judged, fits;
     struct skc_pose hp[SKC_MAX_SENSORS];
     skc_outlier_held_poses(h, n, hp);
-    *off = need & suspects(n, parent, joint, settled, h->ok, hp, &judged);
+    struct resid res;
+    resid_init(&res, parent, joint, hp);
+    *off = need & suspects(n, parent, joint, settled, h->ok, hp, &res, &judged, &fits);
     /* as skc_outlier_frame: a joint far off that no refused sample explains */
     for (int j = 0; j < n; j++) {
         int p = parent[j];
-        double e[3];
         if ((judged & one << j) && (need & (one << j | one << p)) &&
-            !(*off & (one << j | one << p)) &&
-            skc_outlier_far(&joint[j], skc_joint_residual(&joint[j], &hp[j], &hp[p], e),
-                            SKC_OUTLIER_K))
+            !(*off & (one << j | one << p)) && resid_far(&res, j, SKC_OUTLIER_K))
             *joints |= one << j;
     }
     return 1;

@@ -123,8 +123,7 @@ static double sq3(const double a[3], const double b[3])
     return dx * dx + dy * dy + dz * dz;
 }
 
-/* sqrt(x) against b: 1 clearly under, 0 clearly over, -1 too near to tell */
-static int sqrt_side(double x, double b)
+int skc_pose_sqrt_side(double x, double b)
 {
     if (b > 1e-100 && b < 1e100) {
         double b2 = b * b;
@@ -139,13 +138,13 @@ static int sqrt_side(double x, double b)
 /* sqrt(x) <= b, and sqrt(x) < b */
 static int sqrt_le(double x, double b)
 {
-    int side = sqrt_side(x, b);
+    int side = skc_pose_sqrt_side(x, b);
     return side >= 0 ? side : sqrt(x) <= b;
 }
 
 static int sqrt_lt(double x, double b)
 {
-    int side = sqrt_side(x, b);
+    int side = skc_pose_sqrt_side(x, b);
     return side >= 0 ? side : sqrt(x) < b;
 }
 

@@ -72,6 +72,9 @@ skc_status skc_joint_solve(const struct skc_pair *p, struct skc_joint *out) SKC_
 ** world frame), and |e| as the return value. */
 double skc_joint_residual(const struct skc_joint *j, const struct skc_pose *child,
                           const struct skc_pose *parent, double e[3]);
+/* The same e, and |e|^2 (its sqrt is skc_joint_residual's |e|, bit for bit). */
+double skc_joint_residual_sq(const struct skc_joint *j, const struct skc_pose *child,
+                             const struct skc_pose *parent, double e[3]);
 
 /* Sum of squared residuals over the accumulated frames of p at the solution
 ** x = [c; l]: x^T A x - 2 b^T x + dd, clamped at 0. */

@@ -148,4 +148,18 @@ int skc_outlier_armed(const struct skc_joint *j);
 ** SKC_OUTLIER_FLOOR_M). */
 int skc_outlier_far(const struct skc_joint *j, double r, double k);
 
+/* skc_outlier_far of r = sqrt(r2) (correctly rounded), the same answer
+** from the square r2 (m^2) where it is clearly on one side of the bound:
+** the sqrt only near it. */
+int skc_outlier_far_sq(const struct skc_joint *j, double r2, double k);
+
+/* The judging's cheap tier in single precision (the float of each
+** residual, with its error bound, decides where the bound is clearly on
+** one side; the double where not: the same decisions either way): where
+** the FPU has no double (SKC_POSE_FLOAT) or the pair terms are summed in
+** float blocks (SKC_PAIR_FLOAT_BLOCK, the chips' builds). */
+#ifndef SKC_OUTLIER_FLOAT
+#define SKC_OUTLIER_FLOAT (SKC_POSE_FLOAT || SKC_PAIR_FLOAT_BLOCK)
+#endif
+
 #endif

@@ -128,4 +128,10 @@ double skc_pose_reach(const struct skc_pose_track *tr, double dt);
 void skc_pose_predict_rotation(const struct skc_pose_track *tr, double r, double Rpred[9]);
 double skc_pose_angle(const double R[9]);
 
+/* sqrt(x) against b, from the square where it is clearly on one side (a
+** relative 1e-12; b in (1e-100, 1e100)): 1 clearly under (sqrt(x) < b), 0
+** clearly over (sqrt(x) > b), -1 too near to tell (or x NaN): then the
+** correctly rounded sqrt decides, as it would have alone. */
+int skc_pose_sqrt_side(double x, double b);
+
 #endif
