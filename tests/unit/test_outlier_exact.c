@@ -6,7 +6,9 @@
 ** and near-threshold squares, and skc_outlier_frame against the plain
 ** judging (below, from the rule's statement in skelcal/outlier.h) frame by
 ** frame on random trees and poses whose residuals sit at, and a few
-** roundings or float errors either side of, every bound. Built on the host
+** roundings or float errors either side of, every bound; a held frame's
+** score (its worst ratio found by the squares) against the plain one, on
+** frames whose worst ratios tie within roundings. Built on the host
 ** (double) and again with the float tier (make test-float).
 */
 #include "testutil.h"
@@ -216,61 +218,72 @@ static void test_far_sq(void **state)
 
 #define NS 10
 
+static int parent[NS];
+static struct skc_joint joint[NS];
+static struct skc_pose pose[NS];
+
+/* a new tree and fit */
+static void new_fit(void)
+{
+    memset(joint, 0, sizeof joint);
+    parent[0] = -1;
+    for (int k = 1; k < NS; k++) {
+        parent[k] = (int)(next() % (uint64_t)k);
+        joint[k].type = SKC_JOINT_BALL;
+        for (int a = 0; a < 3; a++) {
+            joint[k].c[a] = 0.4 * (uni() - 0.5);
+            joint[k].l[a] = 0.4 * (uni() - 0.5);
+        }
+        joint[k].rms_m = pow(10.0, -4.0 + 2.0 * uni());
+    }
+}
+
+/* The root anywhere in a 4 m room, each child placed so that its joint's
+** residual is len(k), then one of the bounds' neighbourhood (len NULL). */
+static void new_poses(double (*len)(int k))
+{
+    const double ks[3] = {SKC_OUTLIER_K_ALL, SKC_OUTLIER_K_JOINT, SKC_OUTLIER_K};
+    for (int k = 0; k < NS; k++) {
+        double v[3] = {6.0 * (uni() - 0.5), 6.0 * (uni() - 0.5), 6.0 * (uni() - 0.5)};
+        skc_rotvec_to_matrix(v, pose[k].R);
+        if (k == 0) {
+            for (int a = 0; a < 3; a++)
+                pose[0].t[a] = 4.0 * (uni() - 0.5);
+            continue;
+        }
+        int p = parent[k];
+        double b = ks[next() % 3] * joint[k].rms_m + SKC_OUTLIER_FLOOR_M;
+        double r = len ? len(k) : near_bound(b), u[3], n2 = 0.0, pl[3], pc[3];
+        if (!len && next() % 5 == 0)
+            r = 0.5 * joint[k].rms_m * uni();
+        for (int a = 0; a < 3; a++) {
+            u[a] = uni() - 0.5;
+            n2 += u[a] * u[a];
+        }
+        skc_mat3_apply(pose[p].R, joint[k].l, pl);
+        skc_mat3_apply(pose[k].R, joint[k].c, pc);
+        for (int a = 0; a < 3; a++)
+            pose[k].t[a] = pl[a] + pose[p].t[a] - pc[a] + r * u[a] / sqrt(n2);
+    }
+}
+
 static void test_frames(void **state)
 {
     (void)state;
     static struct skc_outlier o, r;
     skc_outlier_init(&o);
     skc_outlier_init(&r);
-    const double ks[3] = {SKC_OUTLIER_K_ALL, SKC_OUTLIER_K_JOINT, SKC_OUTLIER_K};
-    int parent[NS];
-    struct skc_joint joint[NS];
-    struct skc_pose pose[NS];
     uint64_t offs = 0, held = 0;
     for (int f = 0; f < 200000; f++) {
         /* a new tree and fit every 50 frames, kept between (the runs) */
-        if (f % 50 == 0) {
-            memset(joint, 0, sizeof joint);
-            parent[0] = -1;
-            for (int k = 1; k < NS; k++) {
-                parent[k] = (int)(next() % (uint64_t)k);
-                joint[k].type = SKC_JOINT_BALL;
-                for (int a = 0; a < 3; a++) {
-                    joint[k].c[a] = 0.4 * (uni() - 0.5);
-                    joint[k].l[a] = 0.4 * (uni() - 0.5);
-                }
-                joint[k].rms_m = pow(10.0, -4.0 + 2.0 * uni());
-            }
-        }
+        if (f % 50 == 0)
+            new_fit();
         uint64_t ok = ~(uint64_t)0, settled = ~(uint64_t)0;
         if (next() % 4 == 0)
             ok &= ~((uint64_t)1 << (next() % NS));
         if (next() % 4 == 0)
             settled &= ~((uint64_t)1 << (next() % NS));
-        /* the root anywhere in a 4 m room, each child placed so that its
-        ** joint's residual is a chosen length near one of the bounds */
-        for (int k = 0; k < NS; k++) {
-            double v[3] = {6.0 * (uni() - 0.5), 6.0 * (uni() - 0.5), 6.0 * (uni() - 0.5)};
-            skc_rotvec_to_matrix(v, pose[k].R);
-            if (k == 0) {
-                for (int a = 0; a < 3; a++)
-                    pose[0].t[a] = 4.0 * (uni() - 0.5);
-                continue;
-            }
-            int p = parent[k];
-            double b = ks[next() % 3] * joint[k].rms_m + SKC_OUTLIER_FLOOR_M;
-            double len = near_bound(b), u[3], n2 = 0.0, pl[3], pc[3];
-            if (next() % 5 == 0)
-                len = 0.5 * joint[k].rms_m * uni();
-            for (int a = 0; a < 3; a++) {
-                u[a] = uni() - 0.5;
-                n2 += u[a] * u[a];
-            }
-            skc_mat3_apply(pose[p].R, joint[k].l, pl);
-            skc_mat3_apply(pose[k].R, joint[k].c, pc);
-            for (int a = 0; a < 3; a++)
-                pose[k].t[a] = pl[a] + pose[p].t[a] - pc[a] + len * u[a] / sqrt(n2);
-        }
+        new_poses(NULL);
         uint64_t want = ref_frame(&r, NS, parent, joint, settled, ok, pose);
         uint64_t got = skc_outlier_frame(&o, NS, parent, joint, settled, ok, pose);
         if (want != got || r.held_out != o.held_out || r.joint_frames != o.joint_frames ||
@@ -289,11 +302,74 @@ static void test_frames(void **state)
     assert_true(offs > 1000 && held > 1000);
 }
 
+/* a held frame's score: ratios all near one value (ties within roundings) */
+static double tie;
+static double tied_len(int k)
+{
+    double b = joint[k].rms_m + SKC_OUTLIER_FLOOR_M;
+    switch (next() % 4) {
+    case 0:
+        return tie * b;
+    case 1:
+        return tie * b * (1.0 + ((double)(next() % 17) - 8.0) * 0x1.0p-52);
+    case 2:
+        return tie * b * (1.0 + (uni() - 0.5) * 1e-11);
+    default:
+        return tie * b * uni();
+    }
+}
+
+static void test_held_score(void **state)
+{
+    (void)state;
+    static struct skc_outlier o;
+    skc_outlier_init(&o);
+    const uint64_t one = 1;
+    long ties = 0;
+    for (int f = 0; f < 100000; f++) {
+        if (f % 20 == 0)
+            new_fit();
+        tie = pow(10.0, -3.0 + 4.0 * uni());
+        new_poses(tied_len);
+        uint64_t ok = ~(uint64_t)0 >> (64 - NS), judge = ok;
+        if (next() % 3 == 0)
+            judge &= ~(one << (next() % NS));
+        /* the plain score: the worst ratio of a residual to its joint's rms
+        ** plus the floor, each by its sqrt, over the joints with a sensor
+        ** to judge */
+        double want = -1.0, second = -1.0;
+        for (int k = 1; k < NS; k++) {
+            int p = parent[k];
+            if (!((judge & one << k) || (judge & one << p)))
+                continue;
+            double q = ref_r(joint, pose, parent, k) / (joint[k].rms_m + SKC_OUTLIER_FLOOR_M);
+            if (q >= want) {
+                second = want;
+                want = q;
+            } else if (q > second) {
+                second = q;
+            }
+        }
+        ties += second >= want * (1.0 - 1e-11);
+        o.n_held = 0;
+        skc_outlier_hold(&o, (uint64_t)f, NS, parent, joint, ok, judge, 0, pose, NULL, (double)NAN);
+        if (memcmp(&o.held[0].score, &want, sizeof want)) {
+            print_error("frame %d: score %.17g, plain %.17g\n", f, o.held[0].score, want);
+            fail();
+        }
+    }
+    print_message("held scores: 100000 frames as the plain score, %ld with the worst two "
+                  "within 1e-11\n",
+                  ties);
+    assert_true(ties > 10000);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_far_sq),
         cmocka_unit_test(test_frames),
+        cmocka_unit_test(test_held_score),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
