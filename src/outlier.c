@@ -358,14 +358,19 @@ static double frame_score(int n, const int *parent, const struct skc_joint *join
                           struct skc_outlier_course *cs, double fallback)
 {
     static const uint64_t one = 1;
-    double worst = -1.0, r2[SKC_MAX_SENSORS], s2[SKC_MAX_SENSORS], top = -1.0;
-    uint64_t scored = 0, mine = 0;
-    /* the worst ratio by its square first: the ratio itself (a sqrt) only
-    ** for the joints whose squares are within 1e-12 of the largest, which
-    ** the largest ratio's is (the two differ by a few roundings), so fmax
-    ** sees the same winner; a NaN square is kept for the exact pass, and
-    ** every joint where the squares lose precision (a bound beyond 1e100,
-    ** the largest square below 1e-290) */
+    double worst = -1.0, r2[SKC_MAX_SENSORS];
+    uint64_t scored = 0;
+#if SKC_OUTLIER_FLOAT
+    /* where the sqrt is a library call, the worst ratio by its square
+    ** first: the ratio itself (a sqrt) only for the joints whose squares
+    ** are within 1e-12 of the largest, which the largest ratio's is (the
+    ** two differ by a few roundings), so fmax sees the same winner; a NaN
+    ** square is kept for the exact pass, and every joint where the squares
+    ** lose precision (a bound beyond 1e100, the largest square below
+    ** 1e-290). Where it is an instruction, the ratio of each at once. */
+    double s2[SKC_MAX_SENSORS], top = -1.0;
+    uint64_t mine = 0;
+#endif
     for (int k = 0; joint && k < n; k++) {
         int p = parent[k];
         if (p < 0 || !((judge & one << k) || (judge & one << p)) || !(ok & one << k) ||
@@ -374,17 +379,23 @@ static double frame_score(int n, const int *parent, const struct skc_joint *join
             continue;
         double e[3], b = joint[k].rms_m + SKC_OUTLIER_FLOOR_M;
         r2[k] = skc_joint_residual_sq(&joint[k], &pose[k], &pose[p], e);
+        scored |= one << k | one << p;
+#if SKC_OUTLIER_FLOAT
         s2[k] = r2[k] / (b * b);
         top = fmax(top, s2[k]);
         if (!(b < 1e100))
             top = (double)INFINITY;
         mine |= one << k;
-        scored |= one << k | one << p;
+#else
+        worst = fmax(worst, sqrt(r2[k]) / b);
+#endif
     }
+#if SKC_OUTLIER_FLOAT
     for (int k = 0; k < n; k++)
         if ((mine & one << k) && !(top > 1e-290 && top < (double)INFINITY &&
                                    s2[k] < top * (1.0 - 1e-12)))
             worst = fmax(worst, sqrt(r2[k]) / (joint[k].rms_m + SKC_OUTLIER_FLOOR_M));
+#endif
     for (int s = 0; before && s < n; s++)
         if ((judge & one << s) && !(scored & one << s))
             worst = fmax(worst, course_score(&pose[s], &before[s], time_s, &cs[s]));
