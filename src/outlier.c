@@ -181,7 +181,8 @@ static int neighbours_agree(const int *parent, const struct skc_joint *joint,
 }
 
 /* The sensors of ok whose samples the settled joints call corrupted
-** records (before the run rule); *judged_out the joints that judged. */
+** records (before the run rule); *judged_out the joints that judged,
+** *fits_out those of them within SKC_OUTLIER_K_ALL; res their residuals. */
 static uint64_t suspects(int n, const int *parent, const struct skc_joint *joint, uint64_t settled,
                          uint64_t ok, const struct skc_pose *pose, struct resid *res,
                          uint64_t *judged_out, uint64_t *fits_out)
