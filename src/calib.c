@@ -236,10 +236,16 @@ skc_status skc_calib_set_root(struct skc_calib *c, int root)
 ** (skelcal/outlier.h), counted; their tracks are not committed (they stay
 ** as before them), so the next sample is judged against the body's real
 ** course. A
-** joint judges as soon as its fit is good enough (skc_outlier_armed): with
-** the hierarchy given, from the first solve that has it so; inferred, once
-** the tree is complete and the joint has kept its parent for
-** SKC_SLIP_STABLE_SOLVES solves (before, a joint may be no joint at all). */
+** joint judges as soon as its fit is good enough (skc_outlier_armed) and
+** the solve before agreed with it (steady): with the hierarchy given, from
+** the first solve that has it so; inferred, once the tree is complete and
+** the joint has kept its parent for SKC_SLIP_STABLE_SOLVES solves (before,
+** a joint may be no joint at all). sigma_m alone does not say the centre is
+** known: a joint still until now (one body moved at a time) is first solved
+** from a second of motion among minutes of rest, where the rotations' own
+** noise biases the centre, which sigma_m, from the normal equations, does
+** not see (on a clean take 2.2 mm, the centre 2-3 cm off; the next solves
+** moved it there). */
 static uint64_t outliers(struct skc_calib *c, uint64_t ok, uint64_t *settled_out)
 {
     static const uint64_t one = 1;
@@ -250,6 +256,7 @@ static uint64_t outliers(struct skc_calib *c, uint64_t ok, uint64_t *settled_out
     uint64_t settled = 0;
     for (int i = 0; i < c->n; i++)
         if (c->tree.parent[i] >= 0 && skc_outlier_armed(&c->joint[i]) &&
+            (c->steady & one << i) &&
             (c->mode == SKC_HIER_GIVEN || c->stable[i] >= SKC_SLIP_STABLE_SOLVES))
             settled |= one << i;
     *settled_out = settled;
@@ -824,9 +831,16 @@ skc_status skc_calib_solve_weighed(struct skc_calib *c)
     if (st != SKC_OK)
         return st;
     int complete = 1;
+    /* the centres before, to tell whether this solve moved them (steady) */
+    double was_c[SKC_MAX_SENSORS][3], was_l[SKC_MAX_SENSORS][3];
+    uint64_t had = 0;
     for (int i = 0; i < c->n; i++) {
         int p = c->tree.parent[i];
         int same = c->joint[i].n > 0 && p == prev_parent[i];
+        if (same && c->joint[i].type != SKC_JOINT_UNDETERMINED)
+            had |= (uint64_t)1 << i;
+        memcpy(was_c[i], c->joint[i].c, sizeof was_c[i]);
+        memcpy(was_l[i], c->joint[i].l, sizeof was_l[i]);
         memset(&c->joint[i], 0, sizeof c->joint[i]);
         if (p < 0) {
             c->stable[i] = 0;
@@ -843,6 +857,12 @@ skc_status skc_calib_solve_weighed(struct skc_calib *c)
     }
     /* hinges need their neighbours' centres: placed once all are solved */
     skc_hinge_place(c);
+    c->steady = 0;
+    for (int i = 0; i < c->n; i++)
+        if ((had >> i & 1u) && c->joint[i].type != SKC_JOINT_UNDETERMINED &&
+            skc_v3_dist(was_c[i], c->joint[i].c) < SKC_OUTLIER_ARM_SIGMA_M &&
+            skc_v3_dist(was_l[i], c->joint[i].l) < SKC_OUTLIER_ARM_SIGMA_M)
+            c->steady |= (uint64_t)1 << i;
     c->complete = complete && c->tree.components == 1 &&
                   (c->mode == SKC_HIER_GIVEN || c->settled);
     c->solved = 1;

@@ -83,6 +83,10 @@ struct skc_calib {
                                              ** motion-weighted rms (tree.h) */
     int stable[SKC_MAX_SENSORS];             /* solves in a row joint[i] kept its
                                              ** parent with a good fit (slip watch) */
+    uint64_t steady;                         /* bit i: the last solve put joint[i]'s
+                                             ** centre within SKC_OUTLIER_ARM_SIGMA_M
+                                             ** of the one before, in both frames
+                                             ** (src/outlier.c judges only then) */
     int complete;                            /* every joint of the tree known to
                                              ** SKC_DONE_SIGMA_M (slip watch, INFER) */
     int weigh_next;                          /* INFER: the pair skc_calib_weigh weighs next */
