@@ -185,9 +185,11 @@
 #define SKC_OUTLIER_K_JOINT 4.5
 #endif
 /* A joint judges once its centre is known to SKC_OUTLIER_ARM_SIGMA_M from
-** SKC_OUTLIER_ARM_FRAMES frames (one second at 120 Hz: the daemon's first
-** solve). Its rms is then known well enough to judge by, though its centre
-** may still move by a few sigma. */
+** SKC_OUTLIER_ARM_FRAMES frames (5 s at 120 Hz) and the last solve moved it
+** by less than SKC_OUTLIER_ARM_SIGMA_M in both frames (src/calib.c: the
+** first solve after a long rest reads a small sigma_m with its centre
+** centimetres off). Its rms is then known well enough to judge by, though
+** its centre may still move by a few sigma. */
 #ifndef SKC_OUTLIER_ARM_SIGMA_M
 #define SKC_OUTLIER_ARM_SIGMA_M 0.003
 #endif
