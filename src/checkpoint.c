@@ -224,6 +224,7 @@ static int put_solve(struct out *o, const struct skc_calib *c)
     put_i(o, c->solved);
     put_i(o, c->complete);
     put_i(o, c->settled);
+    put_u(o, c->steady, 8);
     put_i(o, c->weigh_next);
     put_i(o, c->weighed);
     put_i(o, c->tree.n);
@@ -602,13 +603,15 @@ static skc_status get_solve(struct in *i, struct skc_calib *c, char *err, size_t
     c->solved = get_i(i);
     c->complete = get_i(i);
     c->settled = get_i(i);
+    c->steady = get_u(i, 8);
     c->weigh_next = get_i(i);
     c->weighed = get_i(i);
     c->tree.n = get_i(i);
     c->tree.root = get_i(i);
     c->tree.components = get_i(i);
     int np = n * (n - 1) / 2;
-    if ((c->solved & ~1) || (c->complete & ~1) || (c->settled & ~1) || c->weigh_next < 0 ||
+    if ((c->solved & ~1) || (c->complete & ~1) || (c->settled & ~1) ||
+        (n < 64 && (c->steady >> n) != 0) || c->weigh_next < 0 ||
         c->weigh_next > np || c->weighed < 0 || c->weighed > np ||
         (c->solved && c->tree.n != n) || c->tree.n < 0 || c->tree.n > n ||
         c->tree.root < -1 || c->tree.root >= n || c->tree.components < 0 ||

@@ -468,6 +468,7 @@ static void same_watch(const struct skc_calib *x, const struct skc_calib *y)
     assert_int_equal(x->solved, y->solved);
     assert_int_equal(x->complete, y->complete);
     assert_int_equal(x->settled, y->settled);
+    assert_true(x->steady == y->steady);
     assert_int_equal(x->tree.n, y->tree.n);
     assert_int_equal(x->tree.root, y->tree.root);
     assert_int_equal(x->tree.components, y->tree.components);
