@@ -512,7 +512,8 @@ for u in ufob ufastrak; do
     got=$(slip_of "$tmp/$u.json")
     [ "$(echo "$got" | wc -l)" = "$(echo "$ref4" | wc -l)" ] && [ "${got%% *}" = "${ref4%% *}" ] ||
         fail "$u: slips '$got', CSV '$ref4'"
-    within "${got#* }" "${ref4#* }" 0.0101 || fail "$u: slip at ${got#* } s, CSV ${ref4#* } s"
+    # one frame of the count (above) and the Flock's 0.6 ms of the slip's own
+    within "${got#* }" "${ref4#* }" 0.0111 || fail "$u: slip at ${got#* } s, CSV ${ref4#* } s"
     n=$(field clock_gap frames_read "$tmp/$u.log")
     at=$(field clock_gap take_s "$tmp/$u.log")
     k=$(awk -v t="$at" -v r="$r" 'BEGIN { printf "%d", t * r + 0.5 }')
