@@ -404,8 +404,7 @@ static void hold(struct skc_calib *c, uint64_t ok, uint64_t settled)
     int parent[SKC_MAX_SENSORS];
     for (int i = 0; i < c->n; i++)
         parent[i] = tree_parent(c, i);
-    /* with nothing settled no sample is judged: the O(n^2) look-up spared */
-    uint64_t judge = settled ? ok & ~skc_outlier_judged(c->n, parent, settled, ok) : ok;
+    uint64_t judge = ok & ~skc_outlier_judged(c->n, parent, settled, ok);
     if (c->mode == SKC_HIER_GIVEN || c->solved)
         judge &= skc_outlier_judged(c->n, parent, ~(uint64_t)0, ok);
     if (!judge)
