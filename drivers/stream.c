@@ -57,13 +57,18 @@ static int sensor_of(struct skc_stream *s, unsigned k)
     return idx;
 }
 
+double skc_stream_grid(double t, double first_s, double interval_s)
+{
+    return floor((t - first_s) / interval_s + 1e-9);
+}
+
 /* Solve when take time t has crossed the next multiple of the interval
-** after the first frame (a small tolerance: k / rate lands on the grid). */
+** after the first frame. */
 static void cadence(struct skc_stream *s, double t)
 {
     if (!(s->solve_interval_s > 0.0))
         return;
-    double k = floor((t - s->cal->first_time_s) / s->solve_interval_s + 1e-9);
+    double k = skc_stream_grid(t, s->cal->first_time_s, s->solve_interval_s);
     if (!(k > (double)s->solve_k))
         return;
     s->solve_k = (uint64_t)k;
@@ -199,7 +204,7 @@ void skc_stream_resume(struct skc_stream *s)
         s->ticks = (uint64_t)llround(c->last_time_s * s->rate_hz) + 1;
     s->last_t = c->last_time_s;
     if (s->solve_interval_s > 0.0) {
-        double k = floor((c->last_time_s - c->first_time_s) / s->solve_interval_s + 1e-9);
+        double k = skc_stream_grid(c->last_time_s, c->first_time_s, s->solve_interval_s);
         s->solve_k = k > 0.0 ? (uint64_t)k : 0;
     }
 }

@@ -107,6 +107,11 @@ skc_status skc_stream_restart(struct skc_stream *s, double now_s) SKC_CHECK;
 ** Ignored (gap_frames 0) when the last frame carried its source's time. */
 void skc_stream_gap(struct skc_stream *s, uint64_t frames);
 
+/* The solve grid: how many whole intervals of take time t is past the
+** take's first frame at first_s (a small tolerance: k / rate lands on the
+** grid). The stream solves when this passes the last it solved at. */
+double skc_stream_grid(double t, double first_s, double interval_s);
+
 /* The calibrator was loaded from a checkpoint: the solve cadence, and the
 ** clock, continue after its last frame (a caller that re-reads the take's
 ** capture with skip set recounts the clock from 0 instead). */

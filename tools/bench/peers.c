@@ -257,7 +257,7 @@ static double run_memory(enum skc_hier_mode mode, double *solves_s)
             }
         if (skc_calib_add_frame(&cal, &f) != SKC_OK)
             die("add_frame");
-        double grid = floor((f.time_s - cal.first_time_s) / SOLVE_EVERY_S + 1e-9);
+        double grid = skc_stream_grid(f.time_s, cal.first_time_s, SOLVE_EVERY_S);
         if (cal.frames > 0 && grid > (double)solved_k) {
             solved_k = (uint64_t)grid;
             double s0 = skc_measure_now_s();
