@@ -110,3 +110,8 @@ human_hier() {
         "l_thigh pelvis" "l_shank l_thigh" "l_foot l_shank" "r_thigh pelvis" "r_shank r_thigh" \
         "r_foot r_shank" >"$1"
 }
+
+# human_sensors: the same 15 sensors, comma-separated, in that order.
+human_sensors() {
+    human_hier /dev/stdout | cut -d' ' -f1 | paste -sd, -
+}

@@ -14,7 +14,7 @@ set -eu
 . tests/e2e/lib.sh
 "$BIN/skelcal-sim" --model human --motion walk --frames 1440 --preset fob --seed 5 \
     --transmitter 0.9,0,0 --out "$tmp/take" >/dev/null || fail "simulator"
-all=pelvis,chest,head,l_upperarm,l_forearm,l_hand,r_upperarm,r_forearm,r_hand,l_thigh,l_shank,l_foot,r_thigh,r_shank,r_foot
+all=$(human_sensors)
 human_hier "$tmp/all.hier"
 # the Fastrak's four stations: pelvis, chest, head, l_upperarm
 awk -F, '/^#/ || /^time/ || $2 == "pelvis" || $2 == "chest" || $2 == "head" || $2 == "l_upperarm"' \
